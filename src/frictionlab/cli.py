@@ -159,7 +159,10 @@ def main(argv: list[str] | None = None) -> int:
             parser.print_help()
             return 2
         check_outputs(args)
-        return int(args.func(args) or 0)
+        rc = int(args.func(args) or 0)
+        if _interrupted():   # a Ctrl-C that a finalizer swallowed (see interrupt._on_sigint)
+            raise KeyboardInterrupt
+        return rc
     except FrictionlabError as exc:
         print(f"frictionlab: error: {exc}", file=sys.stderr)
         return 2
@@ -169,6 +172,11 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:
         _quiet_stdout()
         return 141
+
+
+def _interrupted() -> bool:
+    mod = sys.modules.get("frictionlab.interrupt")
+    return bool(mod is not None and mod.requested())
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -30,8 +30,28 @@ _lock = threading.Lock()
 
 
 def enable() -> None:
-    """Let compiled sections of this process (and of the worker processes it starts) end on Ctrl-C."""
+    """Let compiled sections of this process (and of the worker processes it starts) end on Ctrl-C.
+
+    Also installs the Python-level SIGINT handler of :func:`requested` (main thread only)."""
     os.environ[ENV] = str(os.getpid())
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, _on_sigint)
+
+
+_requested = [False]
+
+
+def _on_sigint(sig, frame):
+    """Python's default handler, remembering that Ctrl-C was pressed: a ``KeyboardInterrupt``
+    raised while a finalizer runs (a Dask future's ``__del__``, say) is printed as "Exception
+    ignored" and lost — :func:`requested` still says so, and the sweep loop and the CLI check it."""
+    _requested[0] = True
+    raise KeyboardInterrupt
+
+
+def requested() -> bool:
+    """Whether Ctrl-C was pressed since :func:`enable` (always False in a library process)."""
+    return _requested[0]
 
 
 def enabled() -> bool:

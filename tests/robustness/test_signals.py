@@ -68,3 +68,33 @@ def test_ctrl_c_during_reproduce_is_one_line(tmp_path, jobs):
             break
         time.sleep(0.2)
     assert not left, left
+
+
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")  # the ignored interrupt itself
+def test_ctrl_c_swallowed_by_a_finalizer_still_ends_with_one_line_and_130(monkeypatch, capsys):
+    """A KeyboardInterrupt raised while a finalizer runs (a Dask future's __del__) is printed as
+    "Exception ignored" and lost; the CLI's handler remembers it (interrupt.requested) and the
+    command still ends with the interrupted line and exit code 130, not 0."""
+    import argparse
+
+    from frictionlab import cli, interrupt
+
+    monkeypatch.setattr(interrupt, "_requested", [False])
+
+    class Finalized:
+        def __del__(self):
+            interrupt._on_sigint(2, None)    # what SIGINT does when it lands in __del__
+
+    def command(args):
+        f = Finalized()
+        del f          # the exception is ignored by the interpreter; the command goes on
+        return 0
+
+    parser = argparse.ArgumentParser()
+    parser.set_defaults(func=command)
+    monkeypatch.setattr(cli, "build_parser", lambda _cmd: parser)
+    monkeypatch.setattr(cli, "check_outputs", lambda _args: None)
+    assert cli.main([]) == 130
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1] == "frictionlab: interrupted"
+    assert interrupt.requested()

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .. import interrupt
 from ..errors import ConfigError, DivergenceError, FrictionlabError, SolverError
 from ..sim.budget import forced
 from .spec import SweepSpec, load_spec
@@ -372,6 +373,8 @@ def run_sweep(spec, out, *, resume: bool = False, client=None, scheduler: str | 
                     with _progress(progress, len(inputs), len(done), _failed_so_far(store, done)) as bar:
                         try:
                             for fut in distributed.as_completed(list(futs)):
+                                if interrupt.requested():   # a Ctrl-C lost in a finalizer
+                                    raise KeyboardInterrupt
                                 batch = futs.pop(fut)
                                 try:
                                     rows = fut.result()
