@@ -13,6 +13,13 @@ steps and refreshed when the Newton iteration converges slowly or fails.
 Unlike the Rosenbrock method, Radau IIA is stage-order 3 and does not suffer the order
 reduction that makes ROS34PW2 take tiny steps on the LuGre closed loops.
 
+Output grid: every output time inside an accepted step is filled from the C¹ interpolant of
+:func:`_dense_c1` (the collocation polynomial plus the step's start derivative as a fourth
+node: interior error O(h⁵) instead of O(h⁴) on the non-stiff components, which are the ones the
+metrics read; the stiff components, |h J_ii| ≥ 1, keep the collocation polynomial).  On
+``paper/lugre-1`` the grid error had been 2.6× the step ends' error; now it is theirs.  For
+diagnosis, ``make_radau_state(..., trace=N)`` logs the first N step attempts (:func:`_trace`).
+
 Stiffness switching (``integrator = "auto"``, ``make_radau_state(..., auto=True)``)
 ---------------------------------------------------------------------------------
 The same loop also steps with DOPRI5 (Dormand–Prince 5(4), Hairer, Nørsett & Wanner, *Solving
@@ -36,8 +43,6 @@ from .engine import (F_EVENTS, F_RHS, MAX_STEPS, OK, ST_ACCEPTED, ST_EVENTS, ST_
                      ST_JACOBIANS, ST_LU, ST_MAX_STEPS, ST_SWITCHES,
                      ST_NEWTON_FAILURES, ST_NEWTON_RHS, ST_REJECTED, STEP_TOO_SMALL, accept_step, events_at,
                      fd_jacobian, fired, jump, settle)
-from .engine import _lu  # dense LU with partial pivoting; numba specialises it for complex too
-from .engine import _lu_solve as _solve
 from .ffi import call
 from .system import NOUT, O_F, O_U
 
@@ -100,24 +105,26 @@ STIFF_STEPS = 3
 
 
 RadauWork = namedtuple("RadauWork", "J Mr Mc pivr pivc Z Zprev W F f0 ytmp ftmp ynew err br bc meta "
-                                   "g0 g1 Zsave Zbest rs cs isc K")
+                                   "g0 g1 Zsave Zbest rs cs isc K trace")
 # meta slots
 (M_HAVE_J, M_J_CURRENT, M_LU_H, M_HAVE_PREV, M_H_PREV, M_H_OLD, M_ERR_OLD, M_NEXT_OUT, M_NEWTON_CAP, M_AUTO,
- M_EXPLICIT, M_RHO, M_STIFF_COUNT) = range(13)
+ M_EXPLICIT, M_RHO, M_STIFF_COUNT, M_TRACE_N, M_DNORM) = range(15)
 
 
-def make_radau_state(n, ns, auto: bool = False) -> RadauWork:
+def make_radau_state(n, ns, auto: bool = False, trace: int = 0) -> RadauWork:
     """Work arrays; ``meta`` = [have J, J current, LU step (−1 invalid), have prev, h_prev,
     h_old (error control), err_old, next output index, Newton-limited step cap, stiffness
-    switching on (``auto``), DOPRI5 mode now, ρ(J) estimate, consecutive stiff DOPRI5 steps]."""
+    switching on (``auto``), DOPRI5 mode now, ρ(J) estimate, consecutive stiff DOPRI5 steps,
+    rows of ``trace`` written].  ``trace`` > 0 records up to that many step attempts (see
+    :func:`_trace`) for diagnosis; 0 (the default) records nothing."""
     return RadauWork(np.zeros((ns, ns)), np.zeros((ns, ns)), np.zeros((ns, ns), dtype=np.complex128),
                      np.zeros(ns, dtype=np.int64), np.zeros(ns, dtype=np.int64), np.zeros((3, n)),
                      np.zeros((3, n)), np.zeros((3, n)), np.zeros((3, n)), np.zeros(n), np.zeros(n),
                      np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n, dtype=np.complex128),
-                     np.array([0.0, 0.0, -1.0, 0.0, 0.0, -1.0, -1.0, 1.0, 0.0, float(auto), 0.0, np.inf, 0.0]),
+                     np.array([0.0, 0.0, -1.0, 0.0, 0.0, -1.0, -1.0, 1.0, 0.0, float(auto), 0.0, np.inf, 0.0, 0.0, 0.0]),
                      np.zeros(NOUT), np.zeros(NOUT),
                      np.zeros((3, n)), np.zeros((3, n)), np.zeros(ns), np.zeros(ns, dtype=np.complex128),
-                     np.zeros(n), np.zeros((9, n)))
+                     np.zeros(n), np.zeros((9, n)), np.zeros((trace, 8)))
 
 
 @njit(cache=True)
@@ -128,6 +135,17 @@ def _jacobian(fns, t, y, n, S, scale, p, w, rw, out, st):
     out[0] = u0
     if rw.meta[M_AUTO] > 0.5:
         rw.meta[M_RHO] = _spectral_radius(rw.J, S.shape[0], rw.ytmp, rw.ftmp)
+
+
+@njit(cache=True)
+def _trace(rw, t, hh, kind, n_iter, rate, en):
+    """One row of the step log: t, h, kind (0 Radau accepted, 1 Radau error-rejected, 2 Newton
+    failure, 3 DOPRI5 accepted, 4 DOPRI5 rejected), Newton iterations, contraction, error norm, ρ(J)."""
+    k = int(rw.meta[M_TRACE_N])
+    if k < rw.trace.shape[0]:
+        r = rw.trace[k]
+        r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7] = t, hh, kind, n_iter, rate, en, rw.meta[M_RHO], rw.meta[M_DNORM]
+        rw.meta[M_TRACE_N] = k + 1
 
 
 @njit(cache=True)
@@ -164,19 +182,98 @@ def _spectral_radius(J, ns, v, u):
 
 @njit(cache=True)
 def _factor(rw, ns, hh, st):
-    """Mr = μr/h − J and Mc = μc/h − J, LU-factorised (μ the eigenvalues of A⁻¹)."""
+    """Mr = μr/h − J and Mc = μc/h − J, LU-factorised (μ the eigenvalues of A⁻¹).
+
+    The in-place LU with partial pivoting of :func:`frictionlab.sim.engine._lu`, written out
+    for the pair with one reciprocal per pivot, rows whose multiplier is zero skipped (the
+    closed-loop Jacobians are sparse), the complex pivot chosen by |re| + |im| (no square root)
+    and the reciprocal of each pivot stored on the diagonal, so that :func:`_solve_lu`
+    multiplies.  The pair takes 0.56 µs against 1.26 µs for two general calls (9×9, the
+    Jacobian pattern of ``paper/lugre-1``); the factors differ from the general code's by
+    rounding only."""
     J, Mr, Mc = rw.J, rw.Mr, rw.Mc
     mr = MU_REAL / hh
+    mc = complex(MU_C_RE / hh, MU_C_IM / hh)
     for ii in range(ns):
         for jj in range(ns):
             Mr[ii, jj] = -J[ii, jj]
             Mc[ii, jj] = -J[ii, jj]
         Mr[ii, ii] += mr
-        Mc[ii, ii] += complex(MU_C_RE / hh, MU_C_IM / hh)
-    _lu(Mr, ns, rw.pivr)
-    _lu(Mc, ns, rw.pivc)
+        Mc[ii, ii] += mc
+    piv = rw.pivr
+    for k in range(ns):
+        p = k
+        big = abs(Mr[k, k])
+        for i in range(k + 1, ns):
+            a = abs(Mr[i, k])
+            if a > big:
+                big = a
+                p = i
+        piv[k] = p
+        if p != k:
+            for j in range(ns):
+                tmp = Mr[k, j]
+                Mr[k, j] = Mr[p, j]
+                Mr[p, j] = tmp
+        if Mr[k, k] == 0.0:
+            Mr[k, k] = 1e-300
+        d = 1.0 / Mr[k, k]
+        for i in range(k + 1, ns):
+            lik = Mr[i, k] * d
+            Mr[i, k] = lik
+            if lik != 0.0:
+                for j in range(k + 1, ns):
+                    Mr[i, j] -= lik * Mr[k, j]
+        Mr[k, k] = d
+    piv = rw.pivc
+    for k in range(ns):
+        p = k
+        big = abs(Mc[k, k].real) + abs(Mc[k, k].imag)
+        for i in range(k + 1, ns):
+            a = abs(Mc[i, k].real) + abs(Mc[i, k].imag)
+            if a > big:
+                big = a
+                p = i
+        piv[k] = p
+        if p != k:
+            for j in range(ns):
+                tmp = Mc[k, j]
+                Mc[k, j] = Mc[p, j]
+                Mc[p, j] = tmp
+        if Mc[k, k] == 0.0:
+            Mc[k, k] = 1e-300
+        dc = 1.0 / Mc[k, k]
+        for i in range(k + 1, ns):
+            lc = Mc[i, k] * dc
+            Mc[i, k] = lc
+            if lc.real != 0.0 or lc.imag != 0.0:
+                for j in range(k + 1, ns):
+                    Mc[i, j] -= lc * Mc[k, j]
+        Mc[k, k] = dc
     rw.meta[M_LU_H] = hh
     st[ST_LU] += 1
+
+
+@njit(cache=True)
+def _solve_lu(M, ns, piv, b):
+    """Solve M x = b in b with the LU of :func:`_factor` (reciprocal pivots on the diagonal);
+    real or complex."""
+    for i in range(ns):
+        p = piv[i]
+        if p != i:
+            tmp = b[i]
+            b[i] = b[p]
+            b[p] = tmp
+    for i in range(1, ns):
+        s = b[i]
+        for j in range(i):
+            s -= M[i, j] * b[j]
+        b[i] = s
+    for i in range(ns - 1, -1, -1):
+        s = b[i]
+        for j in range(i + 1, ns):
+            s -= M[i, j] * b[j]
+        b[i] = s * M[i, i]
 
 
 @njit(cache=True)
@@ -248,8 +345,8 @@ def _newton(fns, t, y, hh, n, S, p, w, rw, out, st, rtol, atol, newton_tol):
         for ii in range(ns):
             rs[ii] = ftmp[S[ii]]
             cs[ii] = complex(err[S[ii]], ynew[S[ii]])
-        _solve(rw.Mr, ns, rw.pivr, rs)
-        _solve(rw.Mc, ns, rw.pivc, cs)
+        _solve_lu(rw.Mr, ns, rw.pivr, rs)
+        _solve_lu(rw.Mc, ns, rw.pivc, cs)
         for ii in range(ns):
             br[S[ii]] = rs[ii]
             bc[S[ii]] = cs[ii]
@@ -260,6 +357,8 @@ def _newton(fns, t, y, hh, n, S, p, w, rw, out, st, rtol, atol, newton_tol):
             c = bc[i].imag / sc
             acc += a * a + b * b + c * c
         dnorm = np.sqrt(acc / (3 * n))
+        if k == 0:
+            meta[M_DNORM] = dnorm
         if dnorm_old >= 0.0:
             rate = dnorm / dnorm_old
             if rate >= 1.0 or rate ** (NEWTON_MAXITER - k) / (1.0 - rate) * dnorm > newton_tol:
@@ -286,6 +385,48 @@ def _dense(Z, y, x, n, out):
         q2 = Z[0, i] * P[0, 1] + Z[1, i] * P[1, 1] + Z[2, i] * P[2, 1]
         q3 = Z[0, i] * P[0, 2] + Z[1, i] * P[1, 2] + Z[2, i] * P[2, 2]
         out[i] = y[i] + q1 * x + q2 * x * x + q3 * x * x * x
+
+
+_C1C2 = C[0] * C[1]
+_L3 = (C[0] + C[1] + 1.0) / 3.0
+_L2 = (C[0] * C[1] + C[0] + C[1]) / 2.0
+
+
+@njit(cache=True)
+def _c1_mask(J, S, hh, n, mask):
+    """1 for the components :func:`_dense_c1` corrects, 0 for the stiff ones (|h J_ii| ≥ 1 on
+    the Jacobian block), whose derivative f(t, y) at a step's start can differ from the
+    collocation polynomial's by the stiff rate times a tolerance-sized deviation."""
+    for i in range(n):
+        mask[i] = 1.0
+    for ii in range(S.shape[0]):
+        if abs(hh * J[ii, ii]) >= 1.0:
+            mask[S[ii]] = 0.0
+
+
+@njit(cache=True)
+def _dense_c1(Z, y, f0, hh, x, n, out, mask):
+    """y(t + x h) from the step's C¹ interpolant u(x) = y + h ∫₀ˣ q, q the cubic through the
+    derivatives f(t, y) at x = 0 and f(Y_j) at the collocation nodes c_j (Y₃ = the step's end).
+
+    The collocation polynomial (:func:`_dense`) is the same construction with q the quadratic
+    through the f(Y_j) alone: its interior values are O(h⁴) against O(h⁵) at the step ends
+    (superconvergence), so on an output grid the interpolation, not the step, set the error
+    (``paper/lugre-1`` at rtol 1e-5: 7.0e-8 m on the grid against 2.7e-8 m at the step ends;
+    with this interpolant 2.7e-8 m on both, the other states' errors unchanged).  Written as the
+    collocation polynomial plus (h f₀ − h u_c'(0)) Λ(x), with Λ(x) = ∫₀ˣ ℓ₀ and ℓ₀ the Lagrange
+    basis polynomial of node 0 on {0, c₁, c₂, 1}.  Λ(1) = 0 because the Radau quadrature on
+    {c₁, c₂, 1} (exact to degree 4) integrates the cubic ℓ₀, which vanishes at those nodes, to
+    zero: u(1) is the step's end, so the output is continuous, and C¹ since u'(0) = f₀ is the
+    previous step's u'(1).  (A further node at x = ½ with f evaluated on the interpolant was
+    tried and dropped: f of an interpolated state amplifies its error by the stiff rates, and
+    the velocity's output error grew from 3e-5 to 0.13 m/s.)"""
+    lam = -(x * x * x * x / 4.0 - _L3 * x * x * x + _L2 * x * x - _C1C2 * x) / _C1C2
+    for i in range(n):
+        q1 = Z[0, i] * P[0, 0] + Z[1, i] * P[1, 0] + Z[2, i] * P[2, 0]
+        q2 = Z[0, i] * P[0, 1] + Z[1, i] * P[1, 1] + Z[2, i] * P[2, 1]
+        q3 = Z[0, i] * P[0, 2] + Z[1, i] * P[1, 2] + Z[2, i] * P[2, 2]
+        out[i] = y[i] + q1 * x + q2 * x * x + q3 * x * x * x + mask[i] * (hh * f0[i] - q1) * lam
 
 
 @njit(cache=True)
@@ -470,6 +611,8 @@ def integrate_radau(fns, t0, t1, y, n, S, scale, bound, p, w, h, hmax, rtol, ato
                 en = _dopri_norm(err, y, ynew, n, rtol, atol)
                 if not np.isfinite(en):
                     en = 1e10
+                if rw.trace.shape[0] > 0:
+                    _trace(rw, t, hh, 3 if en <= 1.0 else 4, 0, 0.0, en)
                 if en <= 1.0:
                     break
                 hh *= max(0.2, 0.9 * en ** -0.2)
@@ -479,6 +622,7 @@ def integrate_radau(fns, t0, t1, y, n, S, scale, bound, p, w, h, hmax, rtol, ato
             if rej:
                 fac = min(fac, 1.0)
             ev = -1
+            h_try = hh
             if has_ev:
                 events_at(fns, t + hh, ynew, p, w, rw.g1)
                 ev = fired(rw.g0, rw.g1)
@@ -522,7 +666,7 @@ def integrate_radau(fns, t0, t1, y, n, S, scale, bound, p, w, h, hmax, rtol, ato
                 u0 = K[8, 0]
             if has_ev:
                 events_at(fns, t, y, p, w, rw.g0)
-            h = hh * fac
+            h = h_try * fac   # from the step the error test passed (see the Radau branch)
             if meta[M_STIFF_COUNT] >= STIFF_STEPS:   # back to Radau, with a fresh Jacobian
                 meta[M_EXPLICIT] = 0.0
                 meta[M_STIFF_COUNT] = 0.0
@@ -547,6 +691,8 @@ def integrate_radau(fns, t0, t1, y, n, S, scale, bound, p, w, h, hmax, rtol, ato
                 _factor(rw, ns, hh, st)
             converged, n_iter, rate = _newton(fns, t, y, hh, n, S, p, w, rw, out, st, rtol, atol, newton_tol)
             if not converged:
+                if rw.trace.shape[0] > 0:
+                    _trace(rw, t, hh, 2 + 0.5 * (meta[M_J_CURRENT] < 0.5), n_iter, rate, -1.0)
                 if meta[M_J_CURRENT] < 0.5:  # stale Jacobian: refresh and retry the same step
                     _jacobian(fns, t, y, n, S, scale, p, w, rw, out, st)
                     meta[M_J_CURRENT] = 1.0
@@ -564,7 +710,7 @@ def integrate_radau(fns, t0, t1, y, n, S, scale, bound, p, w, h, hmax, rtol, ato
                 ze = (E[0] * Z[0, i] + E[1] * Z[1, i] + E[2] * Z[2, i]) / hh
                 err[i] = f0[i] + ze
                 br[i] = err[i]
-            en = _err_norm(err, br, y, ynew, n, S, rw.Mr, rw.pivr, hh, rtol, atol)
+            en = _err_norm(err, br, y, ynew, n, S, rw.Mr, rw.pivr, rw.rs, hh, rtol, atol)
             if rejected and en > 1.0:  # stabilised estimate (H&W IV.8, p. 128)
                 for i in range(n):
                     ytmp[i] = y[i] + err[i]
@@ -572,10 +718,12 @@ def integrate_radau(fns, t0, t1, y, n, S, scale, bound, p, w, h, hmax, rtol, ato
                 for i in range(n):
                     ze = (E[0] * Z[0, i] + E[1] * Z[1, i] + E[2] * Z[2, i]) / hh
                     br[i] = ftmp[i] + ze
-                en = _err_norm(err, br, y, ynew, n, S, rw.Mr, rw.pivr, hh, rtol, atol)
+                en = _err_norm(err, br, y, ynew, n, S, rw.Mr, rw.pivr, rw.rs, hh, rtol, atol)
             safety = 0.9 * (2 * NEWTON_MAXITER + 1) / (2 * NEWTON_MAXITER + n_iter)
             if not np.isfinite(en):
                 en = 1e10
+            if rw.trace.shape[0] > 0:
+                _trace(rw, t, hh, 1 if en > 1.0 else 0, n_iter, rate, en)
             if en > 1.0:
                 fac = _predict(hh, meta[M_H_OLD], en, meta[M_ERR_OLD])
                 hh *= max(0.2, safety * fac)
@@ -585,6 +733,7 @@ def integrate_radau(fns, t0, t1, y, n, S, scale, bound, p, w, h, hmax, rtol, ato
                 continue
             accepted = True
             ev = -1
+            h_try = hh    # the step the error test passed (an event may end it earlier)
             if has_ev:
                 events_at(fns, t + hh, ynew, p, w, rw.g1)
                 ev = fired(rw.g0, rw.g1)
@@ -595,9 +744,9 @@ def integrate_radau(fns, t0, t1, y, n, S, scale, bound, p, w, h, hmax, rtol, ato
             if stc != OK:
                 return stc, bad, t + hh, hh
             recompute = n_iter > 2 and rate > 1e-3
-            fac = _predict(hh, meta[M_H_OLD], en, meta[M_ERR_OLD])
+            fac = _predict(h_try, meta[M_H_OLD], en, meta[M_ERR_OLD])
             fac = min(10.0, safety * fac)
-            meta[M_H_OLD] = hh
+            meta[M_H_OLD] = h_try
             meta[M_ERR_OLD] = en
             for j in range(3):
                 for i in range(n):
@@ -606,8 +755,10 @@ def integrate_radau(fns, t0, t1, y, n, S, scale, bound, p, w, h, hmax, rtol, ato
             meta[M_H_PREV] = hh
             # dense output on the grid points inside (t, t + hh]
             ko = int(meta[M_NEXT_OUT])
+            if ko < t_out.shape[0] and t_out[ko] <= t + hh * (1.0 + 1e-12):
+                _c1_mask(rw.J, S, hh, n, err)
             while ko < t_out.shape[0] and t_out[ko] <= t + hh * (1.0 + 1e-12):
-                _dense(Z, y, (t_out[ko] - t) / hh, n, ytmp)
+                _dense_c1(Z, y, f0, hh, (t_out[ko] - t) / hh, n, ytmp, err)
                 for i in range(n):
                     Y[ko, i] = ytmp[i]
                 call(fns[F_RHS], t_out[ko], ytmp, p, w, ftmp, out)
@@ -633,10 +784,14 @@ def integrate_radau(fns, t0, t1, y, n, S, scale, bound, p, w, h, hmax, rtol, ato
                 meta[M_LU_H] = -1.0
             else:
                 meta[M_J_CURRENT] = 0.0
+            # the next step from the one the error test passed: after an event located near
+            # the start of a step, the located piece can be orders of magnitude shorter, and
+            # growing from it (≤ 10× per step) ended in a step-size underflow (a Monte Carlo
+            # variant of paper/lugre-1 at rtol 1e-10, issue 11)
             if recompute or fac >= 1.2:
-                h = hh * fac
+                h = h_try * fac
             else:
-                h = hh
+                h = h_try
             if meta[M_NEWTON_CAP] > 0.0:  # after a Newton failure grow at most 20 % per step
                 h = min(h, max(meta[M_NEWTON_CAP], hh) * 1.2)
                 meta[M_NEWTON_CAP] = min(h, max(meta[M_NEWTON_CAP], hh) * 1.2)
@@ -650,15 +805,14 @@ def integrate_radau(fns, t0, t1, y, n, S, scale, bound, p, w, h, hmax, rtol, ato
 
 
 @njit(cache=True)
-def _err_norm(err, b, y, ynew, n, S, Mr, pivr, hh, rtol, atol):
+def _err_norm(err, b, y, ynew, n, S, Mr, pivr, rs, hh, rtol, atol):
     ns = S.shape[0]
     mr = MU_REAL / hh
     for i in range(n):
         err[i] = b[i] / mr
-    rs = np.empty(ns)   # (a small allocation once per step)
     for ii in range(ns):
         rs[ii] = b[S[ii]]
-    _solve(Mr, ns, pivr, rs)
+    _solve_lu(Mr, ns, pivr, rs)
     for ii in range(ns):
         err[S[ii]] = rs[ii]
     acc = 0.0
