@@ -110,33 +110,32 @@ def make_work(n: int, ns: int) -> RosWork:
 @njit(cache=True)
 def _lu_solve(W, ns, piv, b):
     """Solve W x = b in b, W holding the in-place LU (partial pivoting) from :func:`_lu`."""
-    for i in range(ns):
-        p = piv[i]
-        if p != i:
-            tmp = b[i]
-            b[i] = b[p]
-            b[p] = tmp
-    for i in range(ns):
-        s = b[i]
-        for j in range(i):
-            s -= W[i, j] * b[j]
-        b[i] = s
-    for i in range(ns - 1, -1, -1):
-        s = b[i]
-        for j in range(i + 1, ns):
-            s -= W[i, j] * b[j]
-        b[i] = s / W[i, i]
+    lu_solve(W, ns, piv, b, False)
 
 
 @njit(cache=True)
 def _lu(W, ns, piv):
     """In-place LU factorisation with partial pivoting of the leading ns×ns block of W."""
+    lu_factor(W, ns, piv, False)
+
+
+@njit(cache=True)
+def lu_factor(W, ns, piv, recip):
+    """In-place LU with partial pivoting of the leading ns×ns block of W (real or complex).
+
+    Rows whose multiplier is zero are skipped (closed-loop Jacobians are sparse; the skipped
+    update would subtract an exact zero).  ``recip`` False: the pivot of largest |w|, division by
+    it, U's diagonal kept — the engine's Rosenbrock and sampled-loop steppers.  ``recip`` True
+    (the Radau pair, :func:`frictionlab.sim.radau._factor`): the pivot of largest |re| + |im|
+    (no square root for complex W), one reciprocal per pivot, stored on U's diagonal for
+    :func:`lu_solve` to multiply by; the factors differ by rounding only, in half the time."""
     for k in range(ns):
         p = k
-        big = abs(W[k, k])
+        big = _mag(W[k, k], recip)
         for i in range(k + 1, ns):
-            if abs(W[i, k]) > big:
-                big = abs(W[i, k])
+            a = _mag(W[i, k], recip)
+            if a > big:
+                big = a
                 p = i
         piv[k] = p
         if p != k:
@@ -146,10 +145,41 @@ def _lu(W, ns, piv):
                 W[p, j] = tmp
         if W[k, k] == 0.0:
             W[k, k] = 1e-300
+        d = 1.0 / W[k, k] if recip else W[k, k]
         for i in range(k + 1, ns):
-            W[i, k] /= W[k, k]
-            for j in range(k + 1, ns):
-                W[i, j] -= W[i, k] * W[k, j]
+            lik = W[i, k] * d if recip else W[i, k] / d
+            W[i, k] = lik
+            if lik != 0.0:
+                for j in range(k + 1, ns):
+                    W[i, j] -= lik * W[k, j]
+        if recip:
+            W[k, k] = d
+
+
+@njit(cache=True)
+def _mag(w, cheap):
+    return abs(w.real) + abs(w.imag) if cheap else abs(w)
+
+
+@njit(cache=True)
+def lu_solve(W, ns, piv, b, recip):
+    """Solve W x = b in b with the LU of :func:`lu_factor` (the same ``recip``)."""
+    for i in range(ns):
+        p = piv[i]
+        if p != i:
+            tmp = b[i]
+            b[i] = b[p]
+            b[p] = tmp
+    for i in range(1, ns):
+        s = b[i]
+        for j in range(i):
+            s -= W[i, j] * b[j]
+        b[i] = s
+    for i in range(ns - 1, -1, -1):
+        s = b[i]
+        for j in range(i + 1, ns):
+            s -= W[i, j] * b[j]
+        b[i] = s * W[i, i] if recip else s / W[i, i]
 
 
 @njit(cache=True)

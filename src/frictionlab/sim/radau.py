@@ -42,7 +42,7 @@ from numba import njit
 from .engine import (F_EVENTS, F_RHS, MAX_STEPS, OK, ST_ACCEPTED, ST_EVENTS, ST_EXPLICIT, ST_EXPLICIT_RHS,
                      ST_JACOBIANS, ST_LU, ST_MAX_STEPS, ST_SWITCHES,
                      ST_NEWTON_FAILURES, ST_NEWTON_RHS, ST_REJECTED, STEP_TOO_SMALL, accept_step, events_at,
-                     fd_jacobian, fired, jump, settle)
+                     fd_jacobian, fired, jump, lu_factor, lu_solve, settle)
 from .ffi import call
 from .system import NOUT, O_F, O_U
 
@@ -184,13 +184,9 @@ def _spectral_radius(J, ns, v, u):
 def _factor(rw, ns, hh, st):
     """Mr = μr/h − J and Mc = μc/h − J, LU-factorised (μ the eigenvalues of A⁻¹).
 
-    The in-place LU with partial pivoting of :func:`frictionlab.sim.engine._lu`, written out
-    for the pair with one reciprocal per pivot, rows whose multiplier is zero skipped (the
-    closed-loop Jacobians are sparse), the complex pivot chosen by |re| + |im| (no square root)
-    and the reciprocal of each pivot stored on the diagonal, so that :func:`_solve_lu`
-    multiplies.  The pair takes 0.56 µs against 1.26 µs for two general calls (9×9, the
-    Jacobian pattern of ``paper/lugre-1``); the factors differ from the general code's by
-    rounding only."""
+    :func:`frictionlab.sim.engine.lu_factor` with ``recip``: reciprocal pivots on the diagonal,
+    |re| + |im| pivoting; the pair takes 0.56 µs against 1.26 µs for the general form (9×9, the
+    Jacobian pattern of ``paper/lugre-1``)."""
     J, Mr, Mc = rw.J, rw.Mr, rw.Mc
     mr = MU_REAL / hh
     mc = complex(MU_C_RE / hh, MU_C_IM / hh)
@@ -200,80 +196,10 @@ def _factor(rw, ns, hh, st):
             Mc[ii, jj] = -J[ii, jj]
         Mr[ii, ii] += mr
         Mc[ii, ii] += mc
-    piv = rw.pivr
-    for k in range(ns):
-        p = k
-        big = abs(Mr[k, k])
-        for i in range(k + 1, ns):
-            a = abs(Mr[i, k])
-            if a > big:
-                big = a
-                p = i
-        piv[k] = p
-        if p != k:
-            for j in range(ns):
-                tmp = Mr[k, j]
-                Mr[k, j] = Mr[p, j]
-                Mr[p, j] = tmp
-        if Mr[k, k] == 0.0:
-            Mr[k, k] = 1e-300
-        d = 1.0 / Mr[k, k]
-        for i in range(k + 1, ns):
-            lik = Mr[i, k] * d
-            Mr[i, k] = lik
-            if lik != 0.0:
-                for j in range(k + 1, ns):
-                    Mr[i, j] -= lik * Mr[k, j]
-        Mr[k, k] = d
-    piv = rw.pivc
-    for k in range(ns):
-        p = k
-        big = abs(Mc[k, k].real) + abs(Mc[k, k].imag)
-        for i in range(k + 1, ns):
-            a = abs(Mc[i, k].real) + abs(Mc[i, k].imag)
-            if a > big:
-                big = a
-                p = i
-        piv[k] = p
-        if p != k:
-            for j in range(ns):
-                tmp = Mc[k, j]
-                Mc[k, j] = Mc[p, j]
-                Mc[p, j] = tmp
-        if Mc[k, k] == 0.0:
-            Mc[k, k] = 1e-300
-        dc = 1.0 / Mc[k, k]
-        for i in range(k + 1, ns):
-            lc = Mc[i, k] * dc
-            Mc[i, k] = lc
-            if lc.real != 0.0 or lc.imag != 0.0:
-                for j in range(k + 1, ns):
-                    Mc[i, j] -= lc * Mc[k, j]
-        Mc[k, k] = dc
+    lu_factor(Mr, ns, rw.pivr, True)
+    lu_factor(Mc, ns, rw.pivc, True)
     rw.meta[M_LU_H] = hh
     st[ST_LU] += 1
-
-
-@njit(cache=True)
-def _solve_lu(M, ns, piv, b):
-    """Solve M x = b in b with the LU of :func:`_factor` (reciprocal pivots on the diagonal);
-    real or complex."""
-    for i in range(ns):
-        p = piv[i]
-        if p != i:
-            tmp = b[i]
-            b[i] = b[p]
-            b[p] = tmp
-    for i in range(1, ns):
-        s = b[i]
-        for j in range(i):
-            s -= M[i, j] * b[j]
-        b[i] = s
-    for i in range(ns - 1, -1, -1):
-        s = b[i]
-        for j in range(i + 1, ns):
-            s -= M[i, j] * b[j]
-        b[i] = s * M[i, i]
 
 
 @njit(cache=True)
@@ -345,8 +271,8 @@ def _newton(fns, t, y, hh, n, S, p, w, rw, out, st, rtol, atol, newton_tol):
         for ii in range(ns):
             rs[ii] = ftmp[S[ii]]
             cs[ii] = complex(err[S[ii]], ynew[S[ii]])
-        _solve_lu(rw.Mr, ns, rw.pivr, rs)
-        _solve_lu(rw.Mc, ns, rw.pivc, cs)
+        lu_solve(rw.Mr, ns, rw.pivr, rs, True)
+        lu_solve(rw.Mc, ns, rw.pivc, cs, True)
         for ii in range(ns):
             br[S[ii]] = rs[ii]
             bc[S[ii]] = cs[ii]
@@ -812,7 +738,7 @@ def _err_norm(err, b, y, ynew, n, S, Mr, pivr, rs, hh, rtol, atol):
         err[i] = b[i] / mr
     for ii in range(ns):
         rs[ii] = b[S[ii]]
-    _solve_lu(Mr, ns, pivr, rs)
+    lu_solve(Mr, ns, pivr, rs, True)
     for ii in range(ns):
         err[S[ii]] = rs[ii]
     acc = 0.0
