@@ -150,8 +150,10 @@ def _param_fields(setup, sysm):
 _KERNEL_ARGS = ("s", "c", "t", "x_meas", "v_est", "u_lim", "dy", "out")
 
 
-def _kernel_c(f: Function, cname: str, p_where: dict, w_where: dict, state_names, traj_syms, oracle_msg: str):
-    """A System kernel as a C function over fl_state: its loads renamed by name, its body as printed."""
+def _kernel_c(f: Function, cname: str, p_where: dict, w_where: dict, state_names, traj_syms, oracle_msg: str,
+              writes_state: bool = False):
+    """A System kernel as a C function over fl_state: its loads renamed by name, its body as printed
+    (``writes_state``: the kernel assigns fields of ``s``, as fl_pre does)."""
     used = f._used_symbols()
     loads, p_used = [], set()
     for sym, src in f.loads:
@@ -190,12 +192,13 @@ def _kernel_c(f: Function, cname: str, p_where: dict, w_where: dict, state_names
                        ("w[W_SV_R]", "s->sv_r")):
         doc = doc.replace(slot, name)
     lines = [f"/* {_ascii(doc)} */",
-             f"static void {cname}(const fl_state *s, const double *c, double t, double x_meas, double v_est,",
+             f"static void {cname}({'' if writes_state else 'const '}fl_state *s, const double *c, double t, "
+             "double x_meas, double v_est,",
              f"{' ' * (13 + len(cname))}double u_lim, double *dy, double *out)", "{"]
     lines += ["    " + "; ".join(f"(void){a}" for a in _KERNEL_ARGS) + ";"]
     for loc in sorted(locals_, key=str):
         lines.append(f"    double {loc};")
-    if used & set(traj_syms):
+    if (used & set(traj_syms)) - load_syms:    # else read from s->pre (fl_pre evaluates it)
         lines += ["    double tr_xd, tr_vd, tr_ad;", "    fl_desired(t, &tr_xd, &tr_vd, &tr_ad);"]
     lines += ["    " + ln for ln in body]
     lines.append("}")
@@ -226,7 +229,7 @@ def generate_c(setup, system=None) -> CExport:
         evaluate.
     """
     from ..sim.sampled import DISCRETIZATION
-    from ..sim.system import W_MNOM, W_SV_GZ, W_SV_R, W_TS, W_U, W_VM, W_XM
+    from ..sim.system import NW, W_MNOM, W_SV_GZ, W_SV_R, W_TS, W_U, W_VM, W_XM
     from ..trajectories import KINDS
     from ..symbolic import runtime
 
@@ -265,9 +268,13 @@ def generate_c(setup, system=None) -> CExport:
             w_where.pop(k)
     traj_syms = tuple(sp.Symbol(n, real=True) for n in ("tr_xd", "tr_vd", "tr_ad"))
 
-    # ---- kernels from the System's Function objects
+    # ---- kernels from the System's Function objects; the per-sample values (an RBF basis …)
+    #      live in s->pre, filled by fl_pre at the start of each fl_step
+    n_pre = system.n_pre
+    w_where.update({NW + k: f"s->pre[{k}]" for k in range(n_pre)})
     law_name = "ctrl_law_sv" if sv else "ctrl_law"
-    want = [(law_name, "fl_law")]
+    want = [("ctrl_pre", "fl_pre")] if n_pre else []
+    want.append((law_name, "fl_law"))
     if nc > 0:
         want.append(("ctrl_deriv", "fl_deriv"))
         if disc == "exact":
@@ -277,7 +284,9 @@ def generate_c(setup, system=None) -> CExport:
         f = system.names.get(kname)
         if f is None:
             raise ExportError(f"internal: the system of {setup.name!r} has no kernel {kname!r}")
-        text, used, pu = _kernel_c(f, cname, p_where, w_where, names, traj_syms, oracle_msg)
+        if kname == "ctrl_pre":   # its targets w[NW + k] are the state's s->pre[k]
+            f = Function(f.name, f.loads, [(f"s->pre[{int(t_[2:-1]) - NW}]", e) for t_, e in f.body], f.doc)
+        text, used, pu = _kernel_c(f, cname, p_where, w_where, names, traj_syms, oracle_msg, kname == "ctrl_pre")
         p_used |= pu
         if kname == law_name and sp.Symbol("w_u", real=True) in used:
             raise ExportError(f"internal: the law of {ct.type!r} reads the held command w_u")
@@ -316,8 +325,8 @@ def generate_c(setup, system=None) -> CExport:
     if disc == "exact" and nc > 0:
         helpers.append(_PHI1_C)
 
-    header = _header(setup, fields, names, ct, disc, Ts, sv, unread)
-    source = _source(setup, fields, helpers, traj_c, code, _step(nc, ns, stiff, ct, disc, sv), ct, disc)
+    header = _header(setup, fields, names, ct, disc, Ts, sv, unread, n_pre)
+    source = _source(setup, fields, helpers, traj_c, code, _step(nc, ns, stiff, ct, disc, sv, n_pre), ct, disc, n_pre)
     return CExport(setup.name, header, source, _REPLAY_C, disc, Ts, tuple(names))
 
 
@@ -364,10 +373,12 @@ def _describe(setup, ct, disc, Ts) -> list:
             f"discretization {disc!r}, sample period Ts = {Ts!r} s."]
 
 
-def _header(setup, fields, names, ct, disc, Ts, sv, unread=()) -> str:
+def _header(setup, fields, names, ct, disc, Ts, sv, unread=(), n_pre=0) -> str:
     from .. import __version__
 
     nc = len(names)
+    pre_decl = (f"    double pre[{n_pre}];{' ' * max(1, 26 - len(str(n_pre)))}/* per-sample values of the kernels "
+                f"(fl_pre: exp, tanh ... of t, x_meas, v_est) */\n" if n_pre else "")
     unread_note = ("\n   (not read by this build, so not here: " + ", ".join(unread) + ")") if unread else ""
     desc = "\n".join("   " + _ascii(s) for s in _describe(setup, ct, disc, Ts))
     enum = "\n".join(f"    FL_S_{_ident(n)} = {i},{' ' * max(1, 24 - len(n))}/* {_ascii(s.unit or '1')}: "
@@ -400,7 +411,7 @@ typedef struct {{
     double c[{max(1, nc)}];                        /* controller states, FL_S_* order */
     double u_lim;                        /* N: last limited command */
     double sv_gz, sv_r;                  /* set-valued memory: G zeta (N), r (m/s) */
-    long k;                              /* samples stepped since fl_init */
+{pre_decl}    long k;                              /* samples stepped since fl_init */
 }} fl_state;
 
 extern const fl_params fl_params_default;
@@ -415,7 +426,7 @@ double fl_step(fl_state *s, double t, double x_meas, double v_est);
 """
 
 
-def _source(setup, fields, helpers, traj_c, kernels, step, ct, disc) -> str:
+def _source(setup, fields, helpers, traj_c, kernels, step, ct, disc, n_pre=0) -> str:
     from .. import __version__
 
     init_c = "\n".join(f"    s->c[FL_S_{_ident(st.name)}] = {c_double(st.init)};" for st in ct.states)
@@ -430,12 +441,13 @@ def _source(setup, fields, helpers, traj_c, kernels, step, ct, disc) -> str:
     parts.append("void fl_init(fl_state *s)\n{\n    int i;\n    s->p = fl_params_default;\n"
                  "    for (i = 0; i < " + str(max(1, len(ct.states))) + "; i++)\n        s->c[i] = 0.0;\n"
                  + (init_c + "\n" if init_c else "")
+                 + (f"    for (i = 0; i < {n_pre}; i++)\n        s->pre[i] = 0.0;\n" if n_pre else "")
                  + "    s->u_lim = 0.0;\n    s->sv_gz = 0.0;\n    s->sv_r = 0.0;\n    s->k = 0;\n}")
     parts.append(step)
     return "\n\n".join(parts) + "\n"
 
 
-def _step(nc, ns, stiff, ct, disc, sv) -> str:
+def _step(nc, ns, stiff, ct, disc, sv, n_pre=0) -> str:
     """fl_step: the per-sample order of frictionlab.sim.sampled.run_sampled."""
     L = ["double fl_step(fl_state *s, double t, double x_meas, double v_est)", "{",
          "    double out[4] = {0.0, 0.0, 0.0, 0.0};",
@@ -446,6 +458,8 @@ def _step(nc, ns, stiff, ct, disc, sv) -> str:
         L.append("    int i;")
     if disc == "exact" and nc:
         L.append(f"    double a[{nc}];")
+    if n_pre:
+        L.append("    fl_pre(s, s->c, t, x_meas, v_est, 0.0, dc, out);   /* this sample's values of the kernels */")
     if sv:
         L += ["    if (s->k == 0) {      /* set-valued memory: no drift estimate at the first sample */",
               "        fl_law(s, s->c, t, x_meas, v_est, 0.0, dc, out);",
@@ -475,7 +489,16 @@ def _step(nc, ns, stiff, ct, disc, sv) -> str:
             L += ["    for (i = 0; i < FL_NC; i++)", "        s->c[i] += FL_TS * dc[i];"]
         elif disc == "exact":
             L += ["    fl_diag(s, s->c, t, x_meas, v_est, u_lim, a, out);",
-                  "    for (i = 0; i < FL_NC; i++)", "        s->c[i] += FL_TS * fl_phi1(a[i] * FL_TS) * dc[i];"]
+                  "    {   /* states sharing a rate (sigma-modified weights) share phi1 */",
+                  "        double a_prev = NAN, ph = 0.0;",
+                  "        for (i = 0; i < FL_NC; i++) {",
+                  "            if (a[i] != a_prev) {",
+                  "                a_prev = a[i];",
+                  "                ph = fl_phi1(a_prev * FL_TS);",
+                  "            }",
+                  "            s->c[i] += FL_TS * ph * dc[i];",
+                  "        }",
+                  "    }"]
         else:
             sidx = ", ".join(str(b) for b in stiff)
             scl = ", ".join(c_double(ct.states[b].scale) for b in stiff)

@@ -98,7 +98,8 @@ def _phi1(z):
 @njit(cache=True)
 def run_sampled(fns_pl, ctl, fr_addr, y0, np_, Ts, nsamp, rec_every, Sc, scale, bound, p, w, adaptive, h, hmax,
                 rtol, atol, wk, st, cfg, noise, Y, U, FF, X, init_mode):
-    """Sampled-data loop (module docstring). ``ctl`` = [law, deriv, diag, law_sv] addresses.
+    """Sampled-data loop (module docstring). ``ctl`` = [law, deriv, diag, law_sv, pre] addresses
+    (``pre`` fills the per-sample values w[NW:] that the others read).
 
     y0 = [plant (np_ entries), controller states]; ``fns_pl`` the plant kernels; ``noise`` the
     n_k sequence (length nsamp + 1). Records every rec_every samples into Y, U (applied), FF and
@@ -177,6 +178,7 @@ def run_sampled(fns_pl, ctl, fr_addr, y0, np_, Ts, nsamp, rec_every, Sc, scale, 
         w[W_F] = out[0]
         w[W_XM] = wx
         w[W_VM] = wv
+        call(ctl[4], t, c, p, w, dc, out)   # the sample's per-sample values into w[NW:]
         if k == 0 and disc == 3:      # set-valued memory: no drift estimate at the first sample
             call(law_addr, t, c, p, w, dc, out)
             w[W_SV_R] = out[2]
@@ -239,8 +241,12 @@ def run_sampled(fns_pl, ctl, fr_addr, y0, np_, Ts, nsamp, rec_every, Sc, scale, 
                     c[i] += Ts * dc[i]
             elif disc == 2:
                 call(ctl[2], t, c, p, w, diag, out)
+                a_prev, ph = np.nan, 0.0
                 for i in range(nc):
-                    c[i] += Ts * _phi1(diag[i] * Ts) * dc[i]
+                    if diag[i] != a_prev:   # states sharing a rate (σ-modified weights) share φ1
+                        a_prev = diag[i]
+                        ph = _phi1(a_prev * Ts)
+                    c[i] += Ts * ph * dc[i]
             else:
                 for jj in range(ns):
                     b = Sc[jj]

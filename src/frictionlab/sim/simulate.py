@@ -57,7 +57,7 @@ def _arrays(setup: Setup, sysm: System):
     # divergence bounds: 1e3 m, 1e5 m/s, the friction states' own (LuGre: 10/alpha_min)
     bound = np.concatenate([[1e3, 1e5], fr.bounds, ct.bounds])
     p = sysm.params(fr, ct, setup.m, setup.traj_kind, setup.traj_params, *setup.dist)
-    w = np.zeros(NW)
+    w = np.zeros(sysm.nw)
     w[W_DIR] = float(np.sign(y0[1]))
     return y0, scale, bound, p, w
 
@@ -194,13 +194,13 @@ def _classify(sysm, prefix, t, y, p, w):
 
 
 def _kernels(sysm: System, loop: str) -> np.ndarray:
-    """Addresses [rhs, jac, events, jump(, law, deriv, friction)] of a loop (compiled here)."""
+    """Addresses [rhs, jac, events, jump(, law, deriv, diag, law_sv, pre, friction)] of a loop (compiled here)."""
     if loop == "continuous":
         return np.array([sysm.address("cl_rhs"), sysm.address("cl_jac"), sysm.address("cl_events"),
                          sysm.address("cl_jump")], dtype=np.int64)
     return np.array([sysm.address("pl_rhs"), sysm.address("pl_jac"), sysm.address("pl_events"), sysm.address("pl_jump"),
                      sysm.address("ctrl_law"), sysm.address("ctrl_deriv"), sysm.address("ctrl_diag"),
-                     sysm.address("ctrl_law_sv"), sysm.address("fr_eval")], dtype=np.int64)
+                     sysm.address("ctrl_law_sv"), sysm.address("ctrl_pre"), sysm.address("fr_eval")], dtype=np.int64)
 
 
 def _run_kernel(setup: Setup, sysm: System, t_end: float):
@@ -260,7 +260,7 @@ def _run_kernel(setup: Setup, sysm: System, t_end: float):
                  else np.zeros(nsamp + 1))
         w[W_MNOM] = ch["m_nominal"]
         status, bad, t_fail, nrec = sampled.run_sampled(
-            fns[:4], fns[4:8], fns[8], y0, n_plant, Ts, nsamp, rec_every, Sc, scale, bound, p, w, adaptive, h, hmax,
+            fns[:4], fns[4:9], fns[9], y0, n_plant, Ts, nsamp, rec_every, Sc, scale, bound, p, w, adaptive, h, hmax,
             s["rtol"], s["atol"], wk, st, cfg, noise, Y, U, FF, X, 1 if sysm.stick else (2 if sysm.phase_pl else 0))
         wall = time.perf_counter() - t0
         return status, bad, t_fail, nrec, t_out, Y, U, FF, st, h, wall, X
@@ -392,8 +392,9 @@ def evaluate_controller(setup: Setup, x: float, v: float, states=None, t: float 
                 c[i] = float(states[name])
     elif states is not None:
         c = np.asarray(states, dtype=np.float64).copy()
-    w = np.zeros(NW)
+    w = np.zeros(sysm.nw)
     w[W_XM], w[W_VM], w[W_F] = x, v, F_true
+    _outputs(sysm.address("ctrl_pre"), t, c, p, w)     # the per-sample values into w[NW:]
     uu = float(_outputs(sysm.address("ctrl_law"), t, c, p, w)[0])
     w[W_U] = uu if u is None else float(u)
     dc = _derivs(sysm.address("ctrl_deriv"), t, c, p, w)

@@ -9,6 +9,8 @@ kernel           what                                                           
 ===============  ==================================================================  ==========
 ``cl_rhs``       continuous closed loop: ẏ, out = [u, F]                              full
 ``pl_rhs``       plant alone, u = w[W_U] held (sampled loop, experiments, fits)       plant
+``ctrl_pre``     the controller's per-sample values → w[NW + k]: the desired trajectory   controller
+                 and the transcendental functions of t, x_meas, v_est alone
 ``ctrl_law``     the control u from measured x = w[W_XM], ẋ = w[W_VM] → out[0]        controller
 ``ctrl_deriv``   the controller's state derivatives at u = w[W_U]                     controller
 ``ctrl_diag``    a_i = ∂ṡ_i/∂s_i where ṡ_i is linear in s_i (else 0): the exact        controller
@@ -26,7 +28,8 @@ Layouts (computed here, by name; nothing else knows a position):
 * y (full) = [x, ẋ, friction states…, controller states…]; the plant part is the first
   2 + n_friction entries;
 * p = [m, friction parameters…, controller parameters…, trajectory kind, n, trajectory…];
-* w = discrete modes and held inputs (``W_*`` below); out = [u, F].
+* w = discrete modes and held inputs (``W_*`` below), then the controller's per-sample values
+  (``System.nw`` entries in all); out = [u, F].
 
 Stick/slip (the method): for a model with stiction, slip phases are integrated with sgn ẋ
 replaced by the fixed direction of motion (and |ẋ| by dir·ẋ), so the right-hand side is smooth
@@ -106,6 +109,12 @@ class System:
     phase_cl: bool = False                      # cl_rhs in phase form (reversal events)
     phase_pl: bool = False
     sliding: bool = False                       # cl_rhs integrates a sliding-mode sgn in the Filippov sense
+    n_pre: int = 0                              # per-sample slots w[NW:NW + n_pre] that ctrl_pre fills
+
+    @property
+    def nw(self) -> int:
+        """Length of the w array: the NW slots and the controller's per-sample values."""
+        return NW + self.n_pre
 
     def address(self, kernel: str) -> int:
         """Address of a generated kernel (compiled on first use; cached on disk)."""
@@ -409,23 +418,44 @@ def build_system(friction: Definition, controller: Definition | None = None, fil
                         f"analytic Jacobian of {pre}_rhs on the block S = {S} (row-major into dy)"))
 
         # ---- controller alone (sampled loop, C export)
+    n_pre = 0
     if controller is not None:
         xm, vm = _w(W_XM), _w(W_VM)
-        lc = [(s, f"y[{i}]") for i, s in enumerate(cs_syms)] + loads_p + loads_w
         law, der = ctrl_exprs(xm, vm, _w(W_F), _w(W_U))
-        funcs.append(_F("ctrl_law", lc, [("out[0]", law)], traj_pre, "u = out[0] from measured x = w[W_XM], v = w[W_VM]"))
-        funcs.append(_F("ctrl_deriv", lc, [(f"dy[{i}]", e) for i, e in enumerate(der)], traj_pre,
-                        "controller state derivatives at u = w[W_U]"))
         # the rate of each state in its own derivative along the controller's loop: the law is
         # substituted for u (an observer driven by u, as in a DOB, sees u move with its state)
         diag = []
         for i, (s, e) in enumerate(zip(cs_syms, der)):
             a = sp.diff(e.xreplace({_w(W_U): law}), s)
             diag.append((f"dy[{i}]", a if not a.has(s) else sp.S.Zero))
-        funcs.append(_F("ctrl_diag", lc, diag, traj_pre,
-                        "a_i = d(s_i')/d(s_i) where s_i' is linear in s_i (else 0): exact update s_i += Ts phi1(a_i Ts) s_i'"))
         u_sv, gz, rr = set_valued_law(law, xd, _w(W_TS), _w(W_MNOM), _w(W_SV_GZ), _w(W_SV_R))
-        funcs.append(_F("ctrl_law_sv", lc, [("out[0]", u_sv), ("out[1]", gz), ("out[2]", rr)], traj_pre,
+        # per-sample values (ctrl_pre), computed once per sample into w[NW + k] instead of in
+        # every kernel call: the desired trajectory (when the controller reads it) and the
+        # transcendental functions of the sample's inputs alone (t, x_meas, v_est, F_true,
+        # parameters) — an RBF basis, a Stribeck curve of the measured velocity.  The kernels
+        # then read the same values (bit for bit) from w.
+        dynamic = set(cs_syms) | {_w(W_U), _w(W_SV_GZ), _w(W_SV_R)}
+        ctrl_all = [law, *der, *(e for _, e in diag), u_sv, gz, rr]
+        nodes = sample_level_nodes(ctrl_all, dynamic)
+        pre_syms = [sp.Symbol(f"w_pre{k}", real=True) for k in range(len(nodes))]
+        to_pre = dict(zip(nodes, pre_syms))
+        law, u_sv, gz, rr = (sp.sympify(e).xreplace(to_pre) for e in (law, u_sv, gz, rr))
+        der = [sp.sympify(e).xreplace(to_pre) for e in der]
+        diag = [(t_, sp.sympify(e).xreplace(to_pre)) for t_, e in diag]
+        traj = [xd, vd, ad] if any(sp.sympify(e).has(xd, vd, ad) for e in ctrl_all) else []
+        slots = list(zip(traj + pre_syms, traj + nodes))     # (symbol the kernels load, its value)
+        n_pre = len(slots)
+        lc = ([(s, f"y[{i}]") for i, s in enumerate(cs_syms)] + loads_p + loads_w
+              + [(q, f"w[{NW + k}]") for k, (q, _) in enumerate(slots)])
+        funcs.append(_F("ctrl_pre", loads_p + loads_w, [(f"w[{NW + k}]", e) for k, (_, e) in enumerate(slots)],
+                        traj_pre, f"per-sample values w[{NW}:{NW + n_pre}] from t, x = w[W_XM], v = w[W_VM], "
+                        "F_true = w[W_F] (call before the kernels below at each sample)"))
+        funcs.append(_F("ctrl_law", lc, [("out[0]", law)], "", "u = out[0] from measured x = w[W_XM], v = w[W_VM]"))
+        funcs.append(_F("ctrl_deriv", lc, [(f"dy[{i}]", e) for i, e in enumerate(der)], "",
+                        "controller state derivatives at u = w[W_U]"))
+        funcs.append(_F("ctrl_diag", lc, diag, "",
+                        "a_i = d(s_i')/d(s_i) where s_i' is linear in s_i (else 0): exact update s_i += Ts phi1(a_i Ts) s_i'"))
+        funcs.append(_F("ctrl_law_sv", lc, [("out[0]", u_sv), ("out[1]", gz), ("out[2]", rr)], "",
                         "u with the sliding-mode sgn term set-valued (implicit Euler); out[1] = G zeta, out[2] = r "
                         "(the memory for the next sample, in w[W_SV_GZ], w[W_SV_R])"))
 
@@ -517,7 +547,38 @@ def build_system(friction: Definition, controller: Definition | None = None, fil
     doc = f"friction {friction.type!r}" + (f", controller {controller.type!r}" if controller is not None else "")
     mod = build_module(funcs, doc=doc)
     return System(friction, controller, layout, mod, stick, oracle, fnames, np.array(S_cl, dtype=np.int64),
-                  np.array(S_pl, dtype=np.int64), phase_cl, phase_pl, slide is not None)
+                  np.array(S_pl, dtype=np.int64), phase_cl, phase_pl, slide is not None, n_pre)
+
+
+#: functions worth computing once per sample rather than in every kernel call
+_TRANSCENDENTAL = (sp.exp, sp.log, sp.sin, sp.cos, sp.tan, sp.tanh, sp.sinh, sp.cosh, sp.atan, sp.erf)
+
+
+def sample_level_nodes(exprs, dynamic) -> list:
+    """The outermost transcendental sub-expressions of ``exprs`` (exp, tanh, … and powers with a
+    non-integer exponent other than ±½) that read none of the ``dynamic`` symbols, each once, in
+    first-seen order: the values a sampled controller can compute once per sample (``ctrl_pre``).
+
+    A square root is one instruction and stays where it is: replacing a sub-expression by a
+    symbol can reorder the sums and products around it (sympy's canonical order), which moves
+    the result by rounding — worth it for an exp (~20 cycles), not for a sqrt."""
+    found, seen = {}, set()
+
+    def visit(e):
+        if e in seen or not e.args:
+            return
+        seen.add(e)
+        costly = (isinstance(e, _TRANSCENDENTAL) or
+                  (isinstance(e, sp.Pow) and not e.exp.is_Integer and e.exp not in (sp.S.Half, -sp.S.Half)))
+        if costly and e.free_symbols and not (e.free_symbols & dynamic):
+            found.setdefault(e, None)
+            return
+        for a in e.args:
+            visit(a)
+
+    for ex in exprs:
+        visit(sp.sympify(ex))
+    return list(found)
 
 
 def set_valued_law(law, xd, Ts, m_nom, gz_prev, r_prev):
