@@ -117,7 +117,11 @@ def test_constant_velocity_from_rest_reaches_the_stribeck_curve():
     then approaches αᵢ s(v) at the attraction rate C/s(v) = 14.4 1/s; after 2 s F = F_ss to 1e-9."""
     p = GMS()
     v = 5e-4
-    r = simulate_prescribed(kernel_of(p), np.linspace(0.0, 2.0, 5), lambda t: v, rtol=1e-10)
+    k = kernel_of(p)
+    # atol 1e-10 × scale, not the default 1e-8 × scale: through the elements' stiffnesses
+    # (1e4–4e4 N/m) the default's deflection error is ~1e-9 N of force — 2.1e-9 N with
+    # scipy 1.17.1, over this test's claim; here the integration error is ~1e-14 N
+    r = simulate_prescribed(k, np.linspace(0.0, 2.0, 5), lambda t: v, rtol=1e-10, atol=1e-10 * k.scale)
     assert r["F"][-1] == pytest.approx(p.steady_force(v), abs=1e-9)
     assert r["F"][-1] == pytest.approx(1.0 + 0.5 * math.exp(-0.25) + 0.4 * v, rel=1e-9)
 

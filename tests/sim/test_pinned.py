@@ -1,7 +1,8 @@
 """Every built-in scenario's numbers are pinned (tests/sim/pinned_metrics.json, T = 10 s).
 
 A change of an interface, a kernel or a stepper that moves rms_e_final or max_abs_e_final of a
-built-in scenario by more than 1e-6 relative fails here; an intended change re-pins the file and
+built-in scenario by more than 1e-6 relative (for the 11 adaptive continuous-loop scenarios measured
+on a second platform: twice their cross-platform spread, ≤ 1.4e-8 m) fails here; an intended change re-pins the file and
 explains each difference (the JSON keeps the previous value as ``before_issue9`` where the
 generated kernels moved it, with the reason in its ``_doc``).
 """
@@ -23,5 +24,12 @@ def test_every_builtin_scenario_is_pinned():
 @pytest.mark.parametrize("name", sorted(PINNED))
 def test_pinned_metrics(name):
     res = fl.simulate(name)
+    alt = PINNED[name].get("second_platform", {})
     for key in ("rms_e_final", "max_abs_e_final"):
-        assert res.metrics[key] == pytest.approx(PINNED[name][key], rel=1e-6), key
+        pin = PINNED[name][key]
+        # an adaptive continuous-loop run is reproducible bit for bit on one platform only: on a
+        # second one (another CPU, libm or numpy) its step sequence changes at the rounding level
+        # and the metrics move at the integration-error level; where that spread was measured,
+        # twice it is allowed (see the JSON's _doc)
+        spread = 2.0 * abs(alt[key] - pin) if key in alt else 0.0
+        assert res.metrics[key] == pytest.approx(pin, rel=1e-6, abs=max(1e-12, spread)), key

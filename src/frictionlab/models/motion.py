@@ -285,7 +285,7 @@ def simulate_prescribed(kernel, t, v_of_t, x_of_t=None, x0: float = 0.0, s0=None
 
 
 def simulate_turning_points(kernel, points, speed: float, n: int = 201, dx: float | None = None, s0=None,
-                            rtol: float = 1e-10) -> list:
+                            rtol: float = 1e-10, atol=None) -> list:
     """The friction of ``kernel`` along a motion through turning points at constant speed.
 
     x goes from ``points[0]`` to ``points[1]``, … (m) at |ẋ| = ``speed`` (m/s), reversing at each
@@ -312,6 +312,8 @@ def simulate_turning_points(kernel, points, speed: float, n: int = 201, dx: floa
         Initial friction states (default: the definition's).
     rtol : float
         Relative tolerance of each solve.
+    atol : float or array, optional
+        Absolute tolerance on the states (default: :func:`simulate_prescribed`'s).
 
     Returns
     -------
@@ -333,7 +335,8 @@ def simulate_turning_points(kernel, points, speed: float, n: int = 201, dx: floa
         v = speed if b > a else -speed
         dur = abs(b - a) / speed
         t = np.linspace(0.0, dur, int(n) if dx is None else max(2, int(round(abs(b - a) / dx)) + 1))
-        r = simulate_prescribed(kernel, t, lambda tt, v=v: v, x_of_t=lambda tt, a=a, v=v: a + v * tt, s0=s, rtol=rtol)
+        r = simulate_prescribed(kernel, t, lambda tt, v=v: v, x_of_t=lambda tt, a=a, v=v: a + v * tt, s0=s, rtol=rtol,
+                                atol=atol)
         r["x"][-1] = b                       # the turning point itself, not its rounding a + v·dur
         r["t"] = t + t0
         t0 += dur

@@ -229,9 +229,12 @@ def nested_loops(kernel, length: float, speed: float = NESTED_SPEED, dx: float |
     """
     pts = np.asarray(NESTED) * length
     dx = length / 600 if dx is None else dx
-    legs = simulate_turning_points(kernel, pts, speed, dx=dx)
+    # atol 1e-10 × scale (the default 1e-8 × scale is ~1e-9 N of force through presliding
+    # stiffnesses of 1e4–1e5 N/m: as large as the memory effects these numbers are to show)
+    atol = 1e-10 * kernel.scale if kernel.n_states else None
+    legs = simulate_turning_points(kernel, pts, speed, dx=dx, atol=atol)
     s2 = legs[1]["states"][:, -1] if kernel.n_states else None      # at the outer reversal −2/3
-    outer = simulate_turning_points(kernel, pts[[2, 1]], speed, dx=dx, s0=s2)[0]
+    outer = simulate_turning_points(kernel, pts[[2, 1]], speed, dx=dx, s0=s2, atol=atol)[0]
     cont = legs[-1]
     off = outer["x"].size - cont["x"].size
     if off < 0 or np.max(np.abs(outer["x"][off:] - cont["x"])) > 1e-9 * length:
