@@ -172,6 +172,15 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:
         _quiet_stdout()
         return 141
+    except Exception:
+        # the fallout of a Ctrl-C that landed where Python could not raise it: in a ctypes
+        # callback during numba's compilation (llvmlite's object-cache notify) the interrupt is
+        # "ignored" and the compiler then fails ("no compiled object yet"); the user pressed
+        # Ctrl-C, so that is what the command ends with
+        if _interrupted():
+            print(f"frictionlab: interrupted{getattr(args, 'interrupt_note', '')}", file=sys.stderr)
+            return 130
+        raise
 
 
 def _interrupted() -> bool:

@@ -98,3 +98,40 @@ def test_ctrl_c_swallowed_by_a_finalizer_still_ends_with_one_line_and_130(monkey
     err = capsys.readouterr().err.strip().splitlines()
     assert err[-1] == "frictionlab: interrupted"
     assert interrupt.requested()
+
+
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
+def test_ctrl_c_that_breaks_a_compilation_still_ends_with_one_line_and_130(monkeypatch, capsys):
+    """Seen in a cold-cache run of the reproduce Ctrl-C test: the interrupt landed in a ctypes
+    callback of numba's compiler (ignored there) and the compilation then failed with
+    RuntimeError("no compiled object yet ..."), which ended the CLI with a traceback and exit 1.
+    After a Ctrl-C, any such error ends with the interrupted line and 130; without one, an
+    unexpected error still propagates."""
+    import argparse
+
+    from frictionlab import cli, interrupt
+
+    monkeypatch.setattr(interrupt, "_requested", [False])
+
+    def command(args):
+        try:
+            interrupt._on_sigint(2, None)     # SIGINT inside the callback: raised there ...
+        except KeyboardInterrupt:
+            pass                              # ... and dropped by ctypes
+        raise RuntimeError("no compiled object yet for <Library 'cl_events'>")
+
+    parser = argparse.ArgumentParser()
+    parser.set_defaults(func=command)
+    monkeypatch.setattr(cli, "build_parser", lambda _cmd: parser)
+    monkeypatch.setattr(cli, "check_outputs", lambda _args: None)
+    assert cli.main([]) == 130
+    assert capsys.readouterr().err.strip().splitlines() == ["frictionlab: interrupted"]
+
+    monkeypatch.setattr(interrupt, "_requested", [False])
+
+    def broken(args):
+        raise RuntimeError("a real bug")
+
+    parser.set_defaults(func=broken)
+    with pytest.raises(RuntimeError, match="a real bug"):
+        cli.main([])
