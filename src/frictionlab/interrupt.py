@@ -36,6 +36,21 @@ def enable() -> None:
     os.environ[ENV] = str(os.getpid())
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGINT, _on_sigint)
+        if sys.unraisablehook is not _unraisable:
+            _state["unraisable"] = sys.unraisablehook
+            sys.unraisablehook = _unraisable
+
+
+def _unraisable(u) -> None:
+    """sys.unraisablehook of the CLI: a Ctrl-C that lands where Python cannot raise it (a
+    finalizer, a ctypes callback of numba's compiler) is reported as "Exception ignored …" with
+    a traceback; it is the interrupt itself (remembered by :func:`_on_sigint`) or its fallout,
+    so nothing is printed for it and the command ends with its one line.  Every other ignored
+    exception goes to the previous hook."""
+    if isinstance(u.exc_value, KeyboardInterrupt) or _requested[0]:
+        _requested[0] = True
+        return
+    (_state.get("unraisable") or sys.__unraisablehook__)(u)
 
 
 _requested = [False]

@@ -135,3 +135,28 @@ def test_ctrl_c_that_breaks_a_compilation_still_ends_with_one_line_and_130(monke
     parser.set_defaults(func=broken)
     with pytest.raises(RuntimeError, match="a real bug"):
         cli.main([])
+
+
+def test_ignored_interrupt_and_its_fallout_print_nothing(monkeypatch):
+    """Seen in a cold-cache run: SIGINT in llvmlite's object-cache ctypes callback printed
+    "Exception ignored … KeyboardInterrupt" with a traceback above the one line.  The CLI's
+    unraisable hook drops that report (and, once Ctrl-C was pressed, any later one: its fallout),
+    and passes every other ignored exception on."""
+    from types import SimpleNamespace
+
+    from frictionlab import interrupt
+
+    seen = []
+    monkeypatch.setattr(interrupt, "_requested", [False])
+    monkeypatch.setitem(interrupt._state, "unraisable", seen.append)
+
+    def report(exc):
+        return SimpleNamespace(exc_type=type(exc), exc_value=exc, exc_traceback=None, err_msg=None, object=None)
+
+    bug = report(RuntimeError("a finalizer's bug"))
+    interrupt._unraisable(bug)
+    assert seen == [bug] and not interrupt.requested()        # passed on, no interrupt
+    interrupt._unraisable(report(KeyboardInterrupt()))
+    assert seen == [bug] and interrupt.requested()            # dropped, remembered
+    interrupt._unraisable(report(RuntimeError("no compiled object yet")))
+    assert seen == [bug]                                      # fallout after Ctrl-C: dropped
