@@ -31,6 +31,48 @@ to Radau with a fresh Jacobian.  Events are located the same way (Illinois on th
 full DOPRI5 steps).  On the LuGre loops the velocity reversals' transients (|ẋ| < 0.1 m/s,
 α|ẋ| ~ 10³–10⁴ 1/s at h ~ 1e-4 s) are such phases; the sliding phases (α|ẋ| ~ 3e5 1/s) are not.
 ``radau`` alone never takes the explicit branch (its numbers do not depend on this code).
+
+Where the time goes, and what did not help (issue 11; ``paper/lugre-1``, ``auto``, rtol 1e-4,
+atol 1e-6, the benchmark's tolerance: 11.5 ms in the kernel, 2818 steps)
+-----------------------------------------------------------------------------------------
+Measured by doing one piece twice and timing the difference: the LU pair of :func:`_factor`
+1.9 ms (0.85 µs per pair, 2278 pairs), the two linear solves of :func:`_newton` 1.75 ms (0.31 µs per
+iteration), the right-hand side about 2.4 ms from its call count (≈ 30k calls at 81 ns; doubling
+that call added 11 ms, so it changed the compiled code and is no measure); the rest is Jacobians,
+DOPRI5 bookkeeping, error estimates and output. In the sliding phases the step is limited by
+Newton convergence, not by the error estimate (en ≈ 1e-4–1e-3 on the accepted steps): after a
+Newton failure the step grows 20 % per step until the iteration fails again, at h ≈ 1e-2 s.
+Three changes removed that limit — Hairer's θ = √(θ_k θ_{k−1}) in the convergence test (the
+simplified-Newton increments of this loop alternate large/small, so a single ratio above the
+limit says "diverging" while the iteration contracts at ≈ 0.1 per step), releasing the Newton
+cap at a switch to DOPRI5, and the Jacobian at the predicted middle of the step (the contraction
+rate went from ≈ 0.2 to ≈ 0.05) — and cut the kernel time at rtol 1e-5 from 13.8 to 9.6 ms. They
+were dropped: the larger steps are as accurate as the tolerance asks, no more, so the error at
+each tolerance grew (rtol 1e-4, atol 1e-6: 7.0e-8 → 4.0e-7 m) and at equal accuracy (≤ 1e-7 m)
+the time was the same (11.7 against 11.3 ms). Newton's step limit was, on this loop, a free
+accuracy reserve.
+
+The cost hardly depends on the tolerance: 10.2 ms at rtol 1e-3, atol 1e-6 against 12.4 ms at
+rtol 1e-4 (``auto``; Radau alone, atol 0.01·rtol: 11.7 against 13.5 ms; mean of 12 Monte Carlo
+variants, fs and m ±30 %). About half of it is the Newton-limited sliding steps, half the
+reversals (≈ 20 Radau steps approaching ẋ = 0, ≈ 50 DOPRI5 attempts through the break-away,
+where ẋ rings at ≈ 1 kHz, ≈ 25 Radau steps growing back). The error at loose tolerances comes
+from the break-aways (x_err jumps by 1e-8 – 1e-7 m there and then decays with the loop) and,
+with ``auto``, it does not follow the tolerance: the largest error over the 12 variants was
+2.5e-7 m at rtol 1e-5, atol 1e-6 but 9.7e-8 m at the looser rtol 1e-4, atol 1e-6 (Radau alone:
+8.6e-9 and 1.3e-8 m; in the 200-run Monte Carlo of ``benchmarks/sweep.py`` 121 and 32 runs above
+1e-7 m, none on Radau alone) — an explicit phase takes 3–5× Radau's steps, DOPRI5's embedded estimate is
+asymptotically exact where Radau's (through (γ0/h − J)⁻¹) is conservative, and the Stribeck drop
+(dF/dẋ < 0) amplifies what the steps leave. Holding the DOPRI5 steps to 0.01 × (rtol, atol) made
+the errors follow the tolerance like Radau's (3.0e-9, 9.4e-9 m; every run of a 200-run Monte
+Carlo ≤ 9.6e-8 m at rtol 3e-4, atol 3e-6), at the loosest tolerance that held every run 10 %
+faster (11.1 ms at rtol 3e-4, atol 3e-6 against 12.4 ms at rtol 1e-4, atol 1e-6), but at tight
+tolerances the explicit phases became accuracy-limited at h ≈ 5e-6 s where Radau takes 1e-4 s:
+1 s at rtol 1e-8 took 109,000 DOPRI5 steps against 4,400 before. A Hairer-style stiffness count (3
+positive tests, reset only after 6 negatives, instead of 3 in a row), a cost test against the
+last Radau run's largest step and a ρ(J) refresh every 8 explicit steps brought that to 11,700
+steps and 15 ms, still twice the 7.7 ms before. Not adopted: a criterion that compares the two
+methods' cost per unit time (as LSODA does) is the open item.
 """
 from __future__ import annotations
 
