@@ -30,22 +30,24 @@ def lugre1_ref():
 
 def test_engine_matches_reference_on_lugre1(lugre1_ref):
     ref = lugre1_ref
-    res = fl.simulate("paper/lugre-1", t_end=1.0)  # scenario default: auto, rtol 1e-5, atol 1e-7
+    res = fl.simulate("paper/lugre-1", t_end=1.0)  # scenario default: auto, rtol 1e-4, atol 1e-6
     assert res.info["integrator"] == "auto"
-    # the reversals' transients run on DOPRI5 (measured 262 of 512 steps), the rest on Radau
+    assert (res.info["rtol"], res.info["atol"]) == (1e-4, 1e-6)
+    # the reversals' transients run on DOPRI5 (measured 416 of 611 steps), the rest on Radau
     assert 0 < res.info["explicit_steps"] < res.metrics["steps"]
-    assert np.max(np.abs(res["x"] - ref["x"])) <= 1e-7  # measured 2.7e-8 m
+    assert np.max(np.abs(res["x"] - ref["x"])) <= 1e-7  # measured 8.0e-9 m
     radau = fl.simulate("paper/lugre-1", t_end=1.0, integrator="radau")
-    assert np.max(np.abs(radau["x"] - ref["x"])) <= 1e-7  # measured 4.0e-8 m
+    assert np.max(np.abs(radau["x"] - ref["x"])) <= 1e-7  # measured 5.8e-9 m
     tight = fl.simulate("paper/lugre-1", t_end=1.0, rtol=1e-8, atol=1e-10)
-    assert np.max(np.abs(tight["x"] - ref["x"])) <= 5e-9  # measured 6.5e-10 m
+    assert np.max(np.abs(tight["x"] - ref["x"])) <= 5e-9  # measured 1.1e-11 m
     assert tight["sigma1_hat"][-1] == pytest.approx(ref["sigma1_hat"][-1], rel=1e-6)
-    # |v − v_ref| against the scale of the error test, rtol·max|v| = 1e-5 · 3.14 m/s
-    # (measured 1.45e-5 m/s with the generated kernels, 0.97e-5 before — ulp-level changes of
-    # the right-hand side move the step sequence; both are inside the tolerance's scale)
-    # (auto: 2.0e-6 relative, Radau 6.3e-8 relative)
+    # the explicit phases are handed to Radau once they run long (radau.EXPLICIT_PROBE): DOPRI5
+    # held to 0.01 × tol alone took 109,000 steps here (measured 3,434 with the hand-over)
+    assert tight.metrics["steps"] < 6000, tight.metrics
+    # |v − v_ref| against the scale of the error test, rtol·max|v| = 1e-4 · 3.18 m/s (measured
+    # 5.0e-5 m/s with auto, 3.0e-5 m/s with Radau: the stiff velocity's output between steps)
     for r in (res, radau):
-        assert np.max(np.abs(r["v"] - ref["v"])) <= 1e-5 * np.max(np.abs(ref["v"]))
+        assert np.max(np.abs(r["v"] - ref["v"])) <= 1e-4 * np.max(np.abs(ref["v"]))
     # Lemma 2.1: |z| <= 1/alpha_min along the simulated bristle state
     alpha_min = 1e5 / 1.5
     assert np.max(np.abs(res["z"])) <= 1.0 / alpha_min * (1 + 1e-9)

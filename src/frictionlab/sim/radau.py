@@ -27,22 +27,27 @@ ODEs I*, II.5, with its 4th-order dense output, II.6) while the problem is not s
 step size: after an accepted Radau step, if h·ρ(J) < EXPLICIT_BELOW (ρ from power iterations on
 each new Jacobian) the next steps are explicit — 6 kernel calls each, no LU, no Newton; DOPRI5's
 stiffness test (h‖k7 − k6‖/‖y1 − y6‖ > 3.25, as in DOPRI5) on STIFF_STEPS steps running returns
-to Radau with a fresh Jacobian.  Events are located the same way (Illinois on the step size of
-full DOPRI5 steps).  On the LuGre loops the velocity reversals' transients (|ẋ| < 0.1 m/s,
-α|ẋ| ~ 10³–10⁴ 1/s at h ~ 1e-4 s) are such phases; the sliding phases (α|ẋ| ~ 3e5 1/s) are not.
+to Radau with a fresh Jacobian.  The DOPRI5 steps are error-controlled at EXPLICIT_TOL (0.01) ×
+(rtol, atol); an explicit phase is handed to Radau after EXPLICIT_PROBE (200) DOPRI5 steps so
+that Radau measures its own step there (the interval doubles each time Radau gives the phase
+back at once), and Radau runs RADAU_MIN_RUN (5) steps before the next switch; why, below.
+Events are located the same way (Illinois on the step size of full DOPRI5 steps).  On the LuGre
+loops the velocity reversals' transients (|ẋ| < 0.1 m/s, α|ẋ| ~ 10³–10⁴ 1/s at h ~ 1e-4 s) are
+such phases; the sliding phases (α|ẋ| ~ 3e5 1/s) are not.
 ``radau`` alone never takes the explicit branch (its numbers do not depend on this code).
 
-Where the time goes, and what did not help (issue 11; ``paper/lugre-1``, ``auto``, rtol 1e-4,
-atol 1e-6, the benchmark's tolerance: 11.5 ms in the kernel, 2818 steps)
------------------------------------------------------------------------------------------
+Where the time goes, what did not help, and the explicit tolerance (issue 11)
+-----------------------------------------------------------------------------
+``paper/lugre-1``, ``auto``, rtol 1e-4, atol 1e-6 (the benchmark's tolerance), before
+EXPLICIT_TOL: 11.5 ms in the kernel, 2818 steps.
 Measured by doing one piece twice and timing the difference: the LU pair of :func:`_factor`
 1.9 ms (0.85 µs per pair, 2278 pairs), the two linear solves of :func:`_newton` 1.75 ms (0.31 µs per
 iteration), the right-hand side about 2.4 ms from its call count (≈ 30k calls at 81 ns; doubling
-that call added 11 ms, so it changed the compiled code and is no measure); the rest is Jacobians,
-DOPRI5 bookkeeping, error estimates and output. In the sliding phases the step is limited by
-Newton convergence, not by the error estimate (en ≈ 1e-4–1e-3 on the accepted steps): after a
-Newton failure the step grows 20 % per step until the iteration fails again, at h ≈ 1e-2 s.
-Three changes removed that limit — Hairer's θ = √(θ_k θ_{k−1}) in the convergence test (the
+that call added 11 ms, so it changed the compiled code and is no measure); the rest is
+Jacobians, DOPRI5 bookkeeping, error estimates and output. In the sliding phases the step is
+limited by Newton convergence, not by the error estimate (en ≈ 1e-4–1e-3 on the accepted steps):
+after a Newton failure the step grows 20 % per step until the iteration fails again, at h ≈
+1e-2 s. Three changes removed that limit — Hairer's θ = √(θ_k θ_{k−1}) in the convergence test (the
 simplified-Newton increments of this loop alternate large/small, so a single ratio above the
 limit says "diverging" while the iteration contracts at ≈ 0.1 per step), releasing the Newton
 cap at a switch to DOPRI5, and the Jacobian at the predicted middle of the step (the contraction
@@ -56,23 +61,28 @@ The cost hardly depends on the tolerance: 10.2 ms at rtol 1e-3, atol 1e-6 agains
 rtol 1e-4 (``auto``; Radau alone, atol 0.01·rtol: 11.7 against 13.5 ms; mean of 12 Monte Carlo
 variants, fs and m ±30 %). About half of it is the Newton-limited sliding steps, half the
 reversals (≈ 20 Radau steps approaching ẋ = 0, ≈ 50 DOPRI5 attempts through the break-away,
-where ẋ rings at ≈ 1 kHz, ≈ 25 Radau steps growing back). The error at loose tolerances comes
-from the break-aways (x_err jumps by 1e-8 – 1e-7 m there and then decays with the loop) and,
-with ``auto``, it does not follow the tolerance: the largest error over the 12 variants was
+where ẋ rings at ≈ 1 kHz, ≈ 25 Radau steps growing back).
+
+Why the explicit phases have their own tolerance. The error at loose tolerances comes from the
+break-aways (x_err jumps by 1e-8 – 1e-7 m there and then decays with the loop), and with DOPRI5
+at (rtol, atol) it did not follow the tolerance: the largest error over the 12 variants was
 2.5e-7 m at rtol 1e-5, atol 1e-6 but 9.7e-8 m at the looser rtol 1e-4, atol 1e-6 (Radau alone:
-8.6e-9 and 1.3e-8 m; in the 200-run Monte Carlo of ``benchmarks/sweep.py`` 121 and 32 runs above
-1e-7 m, none on Radau alone) — an explicit phase takes 3–5× Radau's steps, DOPRI5's embedded estimate is
-asymptotically exact where Radau's (through (γ0/h − J)⁻¹) is conservative, and the Stribeck drop
-(dF/dẋ < 0) amplifies what the steps leave. Holding the DOPRI5 steps to 0.01 × (rtol, atol) made
-the errors follow the tolerance like Radau's (3.0e-9, 9.4e-9 m; every run of a 200-run Monte
-Carlo ≤ 9.6e-8 m at rtol 3e-4, atol 3e-6), at the loosest tolerance that held every run 10 %
-faster (11.1 ms at rtol 3e-4, atol 3e-6 against 12.4 ms at rtol 1e-4, atol 1e-6), but at tight
-tolerances the explicit phases became accuracy-limited at h ≈ 5e-6 s where Radau takes 1e-4 s:
-1 s at rtol 1e-8 took 109,000 DOPRI5 steps against 4,400 before. A Hairer-style stiffness count (3
-positive tests, reset only after 6 negatives, instead of 3 in a row), a cost test against the
-last Radau run's largest step and a ρ(J) refresh every 8 explicit steps brought that to 11,700
-steps and 15 ms, still twice the 7.7 ms before. Not adopted: a criterion that compares the two
-methods' cost per unit time (as LSODA does) is the open item.
+8.6e-9 and 1.3e-8 m); in the 200-run Monte Carlo of ``benchmarks/sweep.py`` 121 and 32 runs were
+above 1e-7 m there, none on Radau alone. An explicit phase takes 3–5× Radau's steps, DOPRI5's
+embedded estimate is asymptotically exact where Radau's (through (γ0/h − J)⁻¹) is conservative,
+and the Stribeck drop (dF/dẋ < 0) amplifies what the steps leave (at t = 0.751–0.752 s, |ẋ −
+ẋ_ref| grew from 3e-5 to 4e-4 m/s over steps that each passed the test with en < 0.5). With
+EXPLICIT_TOL = 0.01 the errors follow the tolerance as Radau's do (12 variants: 4.1e-9 m at rtol
+1e-5, atol 1e-6; 1.1e-8 m at rtol 1e-4, atol 1e-6; 5.8e-8 m at rtol 1e-4, atol 1e-5). Alone, the
+factor made the explicit phases accuracy-limited at tight tolerances, at h ≈ 5e-6 s where Radau
+takes 1e-4 s (1 s at rtol 1e-8: 109,000 DOPRI5 steps against 4,400 before), because DOPRI5's
+stiffness test never fires where it is not stability-limited; the hand-over after EXPLICIT_PROBE
+steps lets Radau take such a phase (3,400 steps), and RADAU_MIN_RUN keeps Radau from returning
+it before its step has grown. On a non-stiff problem the hand-overs cost RADAU_MIN_RUN Radau
+steps at 200, 400, 800 … explicit steps (the harmonic oscillator of tests/sim/test_stiff_ode.py:
+4 of them in 4,867 steps). Tried and not kept on the way: Hairer's stiffness count (3 positive
+tests, reset only after 6 negatives), a cost test against the last Radau run's largest step and
+a ρ(J) refresh every 8 explicit steps (11,700 steps at rtol 1e-8).
 """
 from __future__ import annotations
 
@@ -144,26 +154,37 @@ DP_D = np.array([-12715105075.0 / 11282082432.0, 0.0, 87487479700.0 / 3270041079
 EXPLICIT_BELOW = 2.0
 #: DOPRI5's stiffness test h·‖Δf‖/‖Δy‖ > 3.25 on this many consecutive steps returns to Radau
 STIFF_STEPS = 3
+#: the DOPRI5 steps' error test is at this fraction of (rtol, atol) (see the module docstring)
+EXPLICIT_TOL = 0.01
+#: an explicit phase is handed to Radau after this many DOPRI5 steps, so that Radau measures its
+#: own step there (doubled after each hand-over that Radau returns at once: a non-stiff problem)
+EXPLICIT_PROBE = 200
+#: Radau steps after a switch back before the next switch to DOPRI5
+RADAU_MIN_RUN = 5
 
 
 RadauWork = namedtuple("RadauWork", "J Mr Mc pivr pivc Z Zprev W F f0 ytmp ftmp ynew err br bc meta "
                                    "g0 g1 Zsave Zbest rs cs isc K trace")
 # meta slots
 (M_HAVE_J, M_J_CURRENT, M_LU_H, M_HAVE_PREV, M_H_PREV, M_H_OLD, M_ERR_OLD, M_NEXT_OUT, M_NEWTON_CAP, M_AUTO,
- M_EXPLICIT, M_RHO, M_STIFF_COUNT, M_TRACE_N, M_DNORM) = range(15)
+ M_EXPLICIT, M_RHO, M_STIFF_COUNT, M_TRACE_N, M_DNORM, M_DOPRI_RUN, M_RADAU_RUN, M_PROBE,
+ M_PROBED) = range(19)
 
 
 def make_radau_state(n, ns, auto: bool = False, trace: int = 0) -> RadauWork:
     """Work arrays; ``meta`` = [have J, J current, LU step (−1 invalid), have prev, h_prev,
     h_old (error control), err_old, next output index, Newton-limited step cap, stiffness
     switching on (``auto``), DOPRI5 mode now, ρ(J) estimate, consecutive stiff DOPRI5 steps,
-    rows of ``trace`` written].  ``trace`` > 0 records up to that many step attempts (see
+    rows of ``trace`` written, Newton norm of the first iteration, steps of the current DOPRI5
+    run, steps of the current Radau run, DOPRI5 steps before the next hand-over to Radau, the
+    last switch back was such a hand-over].  ``trace`` > 0 records up to that many step attempts (see
     :func:`_trace`) for diagnosis; 0 (the default) records nothing."""
     return RadauWork(np.zeros((ns, ns)), np.zeros((ns, ns)), np.zeros((ns, ns), dtype=np.complex128),
                      np.zeros(ns, dtype=np.int64), np.zeros(ns, dtype=np.int64), np.zeros((3, n)),
                      np.zeros((3, n)), np.zeros((3, n)), np.zeros((3, n)), np.zeros(n), np.zeros(n),
                      np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n, dtype=np.complex128),
-                     np.array([0.0, 0.0, -1.0, 0.0, 0.0, -1.0, -1.0, 1.0, 0.0, float(auto), 0.0, np.inf, 0.0, 0.0, 0.0]),
+                     np.array([0.0, 0.0, -1.0, 0.0, 0.0, -1.0, -1.0, 1.0, 0.0, float(auto), 0.0, np.inf, 0.0, 0.0, 0.0,
+                               0.0, RADAU_MIN_RUN, EXPLICIT_PROBE, 0.0]),
                      np.zeros(NOUT), np.zeros(NOUT),
                      np.zeros((3, n)), np.zeros((3, n)), np.zeros(ns), np.zeros(ns, dtype=np.complex128),
                      np.zeros(n), np.zeros((9, n)), np.zeros((trace, 8)))
@@ -576,7 +597,7 @@ def integrate_radau(fns, t0, t1, y, n, S, scale, bound, p, w, h, hmax, rtol, ato
                 if hh < 1e-14 * max(1.0, abs(t)):
                     return STEP_TOO_SMALL, 0, t, hh
                 _dopri(fns, t, y, hh, n, p, w, rw, out, st)
-                en = _dopri_norm(err, y, ynew, n, rtol, atol)
+                en = _dopri_norm(err, y, ynew, n, rtol * EXPLICIT_TOL, atol * EXPLICIT_TOL)
                 if not np.isfinite(en):
                     en = 1e10
                 if rw.trace.shape[0] > 0:
@@ -610,6 +631,7 @@ def integrate_radau(fns, t0, t1, y, n, S, scale, bound, p, w, h, hmax, rtol, ato
                 den += b_ * b_
             stiff = den > 0.0 and hh * hh * num > 3.25 * 3.25 * den
             meta[M_STIFF_COUNT] = meta[M_STIFF_COUNT] + 1.0 if stiff else 0.0
+            meta[M_DOPRI_RUN] += 1.0
             ko = int(meta[M_NEXT_OUT])
             while ko < t_out.shape[0] and t_out[ko] <= t + hh * (1.0 + 1e-12):
                 _dopri_dense(K, y, ynew, hh, (t_out[ko] - t) / hh, n, ytmp)
@@ -635,7 +657,12 @@ def integrate_radau(fns, t0, t1, y, n, S, scale, bound, p, w, h, hmax, rtol, ato
             if has_ev:
                 events_at(fns, t, y, p, w, rw.g0)
             h = h_try * fac   # from the step the error test passed (see the Radau branch)
-            if meta[M_STIFF_COUNT] >= STIFF_STEPS:   # back to Radau, with a fresh Jacobian
+            probe = meta[M_DOPRI_RUN] >= meta[M_PROBE]   # a long explicit phase: let Radau try
+            if meta[M_STIFF_COUNT] >= STIFF_STEPS or probe:   # back to Radau, with a fresh Jacobian
+                if not probe:
+                    meta[M_PROBE] = EXPLICIT_PROBE
+                meta[M_PROBED] = 1.0 if probe else 0.0
+                meta[M_RADAU_RUN] = 0.0
                 meta[M_EXPLICIT] = 0.0
                 meta[M_STIFF_COUNT] = 0.0
                 meta[M_HAVE_J] = 0.0
@@ -763,9 +790,14 @@ def integrate_radau(fns, t0, t1, y, n, S, scale, bound, p, w, h, hmax, rtol, ato
             if meta[M_NEWTON_CAP] > 0.0:  # after a Newton failure grow at most 20 % per step
                 h = min(h, max(meta[M_NEWTON_CAP], hh) * 1.2)
                 meta[M_NEWTON_CAP] = min(h, max(meta[M_NEWTON_CAP], hh) * 1.2)
-            if meta[M_AUTO] > 0.5 and h * meta[M_RHO] < EXPLICIT_BELOW:
+            meta[M_RADAU_RUN] += 1.0
+            if meta[M_AUTO] > 0.5 and h * meta[M_RHO] < EXPLICIT_BELOW and meta[M_RADAU_RUN] >= RADAU_MIN_RUN:
                 meta[M_EXPLICIT] = 1.0      # not stiff at this step size: DOPRI5 (f0 = f(t, y) is set)
                 meta[M_STIFF_COUNT] = 0.0
+                meta[M_DOPRI_RUN] = 0.0
+                if meta[M_PROBED] > 0.5 and meta[M_RADAU_RUN] <= RADAU_MIN_RUN:
+                    meta[M_PROBE] *= 2.0    # Radau gave the phase back at once: probe less often
+                meta[M_PROBED] = 0.0
                 st[ST_SWITCHES] += 1
             if st[ST_ACCEPTED] > st[ST_MAX_STEPS]:
                 return MAX_STEPS, 0, t, h
