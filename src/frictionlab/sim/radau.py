@@ -72,17 +72,18 @@ above 1e-7 m there, none on Radau alone. An explicit phase takes 3–5× Radau's
 embedded estimate is asymptotically exact where Radau's (through (γ0/h − J)⁻¹) is conservative,
 and the Stribeck drop (dF/dẋ < 0) amplifies what the steps leave (at t = 0.751–0.752 s, |ẋ −
 ẋ_ref| grew from 3e-5 to 4e-4 m/s over steps that each passed the test with en < 0.5). With
-EXPLICIT_TOL = 0.01 the errors follow the tolerance as Radau's do (12 variants: 4.1e-9 m at rtol
-1e-5, atol 1e-6; 1.1e-8 m at rtol 1e-4, atol 1e-6; 5.8e-8 m at rtol 1e-4, atol 1e-5). Alone, the
-factor made the explicit phases accuracy-limited at tight tolerances, at h ≈ 5e-6 s where Radau
-takes 1e-4 s (1 s at rtol 1e-8: 109,000 DOPRI5 steps against 4,400 before), because DOPRI5's
-stiffness test never fires where it is not stability-limited; the hand-over after EXPLICIT_PROBE
-steps lets Radau take such a phase (3,400 steps), and RADAU_MIN_RUN keeps Radau from returning
-it before its step has grown. On a non-stiff problem the hand-overs cost RADAU_MIN_RUN Radau
-steps at 200, 400, 800 … explicit steps (the harmonic oscillator of tests/sim/test_stiff_ode.py:
-4 of them in 4,867 steps). Tried and not kept on the way: Hairer's stiffness count (3 positive
-tests, reset only after 6 negatives), a cost test against the last Radau run's largest step and
-a ρ(J) refresh every 8 explicit steps (11,700 steps at rtol 1e-8).
+EXPLICIT_TOL = 0.01 the errors follow the tolerance as Radau's do (12 variants: 3.4e-9 m at rtol
+1e-5, atol 1e-6, 9.0e-9 m at rtol 1e-4, atol 1e-6; the 200-run Monte Carlo: no run above 1e-7 m
+at rtol 1e-4, atol 1e-6, largest 1.1e-8 m, nor at rtol 3e-4, atol 3e-6, largest 9.6e-8 m).
+Alone, the factor made the explicit phases accuracy-limited at tight tolerances, at h ≈ 5e-6 s
+where Radau takes 1e-4 s (1 s at rtol 1e-8: 109,000 DOPRI5 steps against 4,400 before), because
+DOPRI5's stiffness test never fires where it is not stability-limited; the hand-over after
+EXPLICIT_PROBE steps lets Radau take such a phase (3,400 steps), and RADAU_MIN_RUN keeps Radau
+from returning it before its step has grown. On a non-stiff problem the hand-overs cost
+RADAU_MIN_RUN Radau steps at 200, 400, 800 … explicit steps (the harmonic oscillator of
+tests/sim/test_stiff_ode.py: 4 of them in 4,867 steps). Tried and not kept on the way: Hairer's
+stiffness count (3 positive tests, reset only after 6 negatives), a cost test against the last
+Radau run's largest step and a ρ(J) refresh every 8 explicit steps (11,700 steps at rtol 1e-8).
 """
 from __future__ import annotations
 
