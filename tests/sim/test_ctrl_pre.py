@@ -36,21 +36,51 @@ def _kernel_exps(sysm, name):
 def test_nn_lip_basis_is_evaluated_once_per_sample():
     st = compile_scenario(fl.scenario("paper/nn-lip", **{"simulation.loop": "sampled"}))
     sysm = setup_system(st)
-    n_centres = len(st.controller.values_by_name()["centres_x"])
+    vals = st.controller.values_by_name()
+    n_centres = len(vals["centres_x"])
     assert n_centres == 100
-    # the trajectory (3 slots) and one Gaussian per centre
-    assert sysm.n_pre == 3 + n_centres and sysm.nw == NW + 3 + n_centres
-    assert _kernel_exps(sysm, "ctrl_pre") == n_centres
+    # the grid's 10 x 10 centres: one Gaussian per axis value (2.18 as the product of its axis
+    # factors, models.rbf.basis_exprs), 10 + 10 instead of 100, each once per sample
+    n_axis = len(set(vals["centres_x"])) + len(set(vals["centres_v"]))
+    assert n_axis == 20
+    assert sysm.n_pre == 3 + n_axis and sysm.nw == NW + 3 + n_axis
+    assert _kernel_exps(sysm, "ctrl_pre") == n_axis
     for k in ("ctrl_law", "ctrl_deriv", "ctrl_diag", "ctrl_law_sv"):
         assert _kernel_exps(sysm, k) == 0, k
         assert "_desired(" not in sysm.names[k].python(), k
-    # the generated C: 100 exp calls in all (there were 200: the law's and the derivatives'),
-    # fl_pre first in fl_step
+    # the generated C: 20 exp calls in all (there were 200 before issue 11: the law's and the
+    # derivatives', then 100), fl_pre first in fl_step
     src = generate_c(st).source
-    assert src.count("exp(") == n_centres
+    assert src.count("exp(") == n_axis
     step = src[src.index("double fl_step("):]
     assert step.index("fl_pre(") < step.index("fl_law(")
-    assert "double pre[103];" in generate_c(st).header
+    assert "double pre[23];" in generate_c(st).header
+
+
+def test_rbf_basis_product_form_equals_2_18():
+    """The product of the axis Gaussians is (2.18) to rounding, node by node, on any centres."""
+    import numpy as np
+    import sympy as sp
+
+    from frictionlab.models.rbf import basis_exprs, grid_centers
+
+    x, v, s2 = sp.symbols("x v s2", real=True)
+    c1, c2 = grid_centers([-0.6, 0.0, 0.6], [-3.5, 0.0, 3.5])
+    c1 = np.append(c1, 0.25)        # and a centre off the grid
+    c2 = np.append(c2, -1.0)
+    m1, m2 = sp.symbols(f"m1_0:{c1.size}"), sp.symbols(f"m2_0:{c2.size}")
+    prod = basis_exprs(x, v, m1, m2, s2, values=(c1, c2))
+    ref = basis_exprs(x, v, c1, c2, s2)
+    # 3 + 1 distinct axis values each: 8 exponentials for 10 nodes
+    assert len(set().union(*(e.atoms(sp.exp) for e in prod))) == 8
+    sub = {**dict(zip(m1, c1)), **dict(zip(m2, c2))}
+    f = sp.lambdify((x, v, s2), [e.xreplace(sub) for e in prod])
+    g = sp.lambdify((x, v, s2), ref)
+    for xx, vv, ss in ((0.1, 0.3, 10.0), (-0.55, 2.9, 1.0), (0.6, -3.5, 0.5)):
+        a, b = np.array(f(xx, vv, ss)), np.array(g(xx, vv, ss))
+        # exp's relative error follows its argument's rounding: |ln s| ulp, plus a few
+        bound = 4 * np.finfo(float).eps * (2.0 + np.abs(np.log(b)))
+        assert np.all(b > 0) and np.all(np.abs(a - b) / b < bound)
 
 
 def test_lugre2_implicit_columns_do_not_recompute_the_stribeck_network():

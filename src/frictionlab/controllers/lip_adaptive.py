@@ -59,7 +59,7 @@ class LIPAdaptive(Controller):
             c1, c2 = rbf_centres(b, list(np.linspace(-0.6, 0.6, 10)), list(np.linspace(-3.5, 3.5, 10)))
             cx = b.param_vector("centres_x", c1, "m", configurable=False)
             cv = b.param_vector("centres_v", c2, "m/s", configurable=False)
-            S = basis_exprs(x, v, cx, cv, sigma2)
+            S = basis_exprs(x, v, cx, cv, sigma2, values=(c1, c2))
             P = b.state_vector("W", len(S), doc="NN weights")
             b.info["basis"] = f"rbf {len(S)} centres"
         else:

@@ -55,7 +55,7 @@ class LuGreCase2(Controller):
         W = b.state_vector("W", len(c_1), unit="1/m", doc="NN weights of α̂")
         v = b.v
         e, ed, r, xrdd = b.errors(lam)
-        S = basis_exprs(b.x, v, cx, cv, sigma2)
+        S = basis_exprs(b.x, v, cx, cv, sigma2, values=(c_1, c_2))
         ahat = sum(w * s for w, s in zip(W, S))
         av = f.absolute(v)
         uar = (-c1 * r + s0 * d1 - s1 * ahat * av * d2 - m * s0 / s1 * r - rho * r * v ** 2

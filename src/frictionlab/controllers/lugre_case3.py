@@ -43,7 +43,7 @@ class LuGreCase3(Controller):
         W = b.state_vector("W", len(c_1), unit="N", doc="NN weights of F̂_zm")
         v = b.v
         e, ed, r, xrdd = b.errors(lam)
-        S = basis_exprs(b.x, v, cx, cv, sigma2)
+        S = basis_exprs(b.x, v, cx, cv, sigma2, values=(c_1, c_2))
         sg = switching(r, robust, eps_r)
         fzm = sum(w * s for w, s in zip(W, S))
         b.output(-c1 * r + th * v + mh * xrdd - fzm * sg - k * sg)   # (3.58)

@@ -204,9 +204,28 @@ from ..symbolic import functions as _f  # noqa: E402
 from .api import DataclassModel, FrictionModel  # noqa: E402
 
 
-def basis_exprs(x, v, centers1, centers2, sigma2) -> list:
-    """S(x, ẋ) of (2.18) as sympy expressions (centres and σ² symbols or numbers)."""
-    return [_f.exp(-((x - c1) ** 2 + (v - c2) ** 2) / sigma2) for c1, c2 in zip(centers1, centers2)]
+def basis_exprs(x, v, centers1, centers2, sigma2, values=None) -> list:
+    """S(x, ẋ) of (2.18) as sympy expressions (centres and σ² symbols or numbers).
+
+    ``values``: the centres' numbers ``(μ1, μ2)`` when ``centers1``/``centers2`` are their
+    symbols.  Each node is then written as the product of its two axis Gaussians,
+    exp(−(x − μ1i)²/σ²) · exp(−(ẋ − μ2i)²/σ²) — (2.18) itself, exp(−(a + b)) = e^−a e^−b — each
+    factor with the symbol of the first centre of equal value on its axis, so that on a grid of
+    n1 × n2 centres the factors are shared and the generated code evaluates n1 + n2 exponentials
+    instead of n1·n2 (NN-LIP: 20 instead of 100).  The two forms differ by rounding only (a
+    few ulp of each node)."""
+    if values is None:
+        return [_f.exp(-((x - c1) ** 2 + (v - c2) ** 2) / sigma2) for c1, c2 in zip(centers1, centers2)]
+    mu1, mu2 = (np.asarray(a, dtype=float) for a in values)
+    if mu1.size != len(centers1) or mu2.size != len(centers2):
+        raise ValueError(f"values has {mu1.size} and {mu2.size} centres for {len(centers1)} and {len(centers2)} symbols")
+    first1, first2 = {}, {}
+    out = []
+    for k in range(len(centers1)):
+        i = first1.setdefault(float(mu1[k]), k)
+        j = first2.setdefault(float(mu2[k]), k)
+        out.append(_f.exp(-(x - centers1[i]) ** 2 / sigma2) * _f.exp(-(v - centers2[j]) ** 2 / sigma2))
+    return out
 
 
 _BASIS = []

@@ -265,7 +265,6 @@ def bind(d, *, params: dict, states: dict, inputs: dict | None = None, known_alp
     from ..models.rbf import basis_exprs
 
     exprs = [d.output, *d.derivs]
-    pre = {}
     basis = ()
     if known_alpha is not None:
         pf = known_alpha
@@ -278,11 +277,20 @@ def bind(d, *, params: dict, states: dict, inputs: dict | None = None, known_alp
             target = lugre_alpha_expr(d.inputs.x, d.inputs.v, ps["sigma0"], ps["fc"], ps["fs"], ps["vs"])
         exprs = [e.subs(target, S.alpha) for e in exprs]
     if rbf is not None:
-        cx, cv = ([p for p in d.params if p.name == n][0].symbols for n in rbf[:2])
-        targets = basis_exprs(d.inputs.x, d.inputs.v, cx, cv, param_symbol(d, rbf[2]))
+        pc = [[p for p in d.params if p.name == n][0] for n in rbf[:2]]
+        targets = basis_exprs(d.inputs.x, d.inputs.v, pc[0].symbols, pc[1].symbols, param_symbol(d, rbf[2]),
+                              values=(pc[0].value, pc[1].value))
         basis = tuple(vec("s", len(targets), "positive"))
-        pre = dict(zip(targets, basis))
-        exprs = [e.xreplace(pre) for e in exprs]
+        # the controllers write each node as the product of its two axis Gaussians (shared between
+        # the nodes of a grid): the factors first (exact node match), then their products, which
+        # sit inside the terms' products (W_k·g1·g2·…), by subs
+        factors = sorted({a for t in targets for a in sp.Mul.make_args(t)}, key=sp.default_sort_key)
+        fac = {a: sp.Dummy(f"g{i}", positive=True) for i, a in enumerate(factors)}
+        pairs = {t.xreplace(fac): s_ for t, s_ in zip(targets, basis)}
+        exprs = [e.xreplace(fac).subs(pairs) for e in exprs]
+        left = set(fac.values()) & set().union(*(e.free_symbols for e in exprs))
+        if left:
+            raise ProofError(f"{d.type}: the Gaussian basis (2.18) does not appear node by node in the law")
     lam = params.get("lambda", S.lam)
     inv = trajectory_inverse(lam)
     inputs = {"x": S.x, "v": S.v, "xd": inv[S.xd], "vd": inv[S.vd], "ad": inv[S.ad], **(inputs or {})}
