@@ -186,20 +186,28 @@ def check_scheduler(address) -> str:
 
 
 @contextmanager
-def _quiet_distributed():
-    """Keep distributed's shutdown chatter (closing comms, lost workers) off the user's terminal."""
+def _quiet_distributed(warnings_too: bool = True):
+    """Keep distributed's shutdown chatter (closing comms, lost workers) off the user's terminal.
+
+    ``warnings_too`` False: the loggers only (the whole life of a client: a Ctrl-C that reaches
+    ``distributed.utils.sync`` before its future exists makes tornado log a NameError traceback
+    from the cancel callback — seen once in a loaded test run; the sweep reports a lost or failed
+    task itself)."""
     import logging
     import warnings
 
     loggers = [logging.getLogger(n) for n in ("distributed", "distributed.nanny", "distributed.worker",
                                               "distributed.scheduler", "distributed.core", "distributed.comm",
-                                              "distributed.client", "tornado", "asyncio")]
+                                              "distributed.client", "tornado", "tornado.application", "asyncio")]
     levels = [lg.level for lg in loggers]
     for lg in loggers:
         lg.setLevel(logging.CRITICAL + 1)
     try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
+        if warnings_too:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                yield
+        else:
             yield
     finally:
         for lg, lv in zip(loggers, levels):
@@ -261,7 +269,8 @@ def dask_client(scheduler: str | None = None, workers: int | None = None, client
             msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
             raise ConfigError(f"--scheduler {scheduler!r}: cannot connect ({msg[:160]})") from None
         try:
-            yield c
+            with _quiet_distributed(warnings_too=False):
+                yield c
         finally:
             with _quiet_distributed():
                 c.close()
@@ -274,7 +283,8 @@ def dask_client(scheduler: str | None = None, workers: int | None = None, client
                                            dashboard_address="127.0.0.1:0", host="127.0.0.1")
         c = distributed.Client(cluster)
     try:
-        yield c
+        with _quiet_distributed(warnings_too=False):
+            yield c
     finally:
         with _quiet_distributed():
             try:
