@@ -4,12 +4,13 @@ Run on demand (`make bench`, or `.venv/bin/python benchmarks/engine.py`); never 
 
 Set-up (issue 11): ``paper/lugre-1``, T = 10 s, one process, compile excluded.  Accuracy is
 max |x − x_ref| on the 0.01-s output grid, x_ref from scipy Radau at rtol 1e-10, atol 1e-13
-(``fl.simulate(sc, solver="reference", …)``).  For each solver the scan runs rtol = 1e-4, 1e-5,
-…, 1e-11 from loose to tight with atol = r·rtol for each ratio r of ``--atol-ratio`` (default
-0.1 and 0.01), and stops at the first rtol whose error is ≤ the target (1e-7 m): that is the
-solver's loosest passing tolerance for r.  Of its ratios, the one whose passing run was faster
-is timed: min over 7 interleaved repeats (every solver once per round).  The table gives time
-per run and the ratio peer time / frictionlab engine time (> 1: frictionlab is faster).
+(``fl.simulate(sc, solver="reference", …)``).  For each solver the scan runs rtol = 1e-3, 3e-4,
+1e-4, …, 1e-11 (half decades) from loose to tight with atol = r·rtol for each ratio r of
+``--atol-ratio`` (default 0.1 and 0.01), and stops at the first rtol whose error is ≤ the
+target (1e-7 m): that is the solver's loosest passing tolerance for r.  Of its ratios, the one
+whose passing run was faster is timed: min over 7 interleaved repeats (every solver once per
+round).  The table gives time per run and the ratio peer time / frictionlab engine time (> 1:
+frictionlab is faster).
 
 Solvers (see ``_peers.py``): the engine (Radau, and ``integrator="rosw"``), scipy LSODA through
 the same compiled right-hand side, numbalsoda (LSODA compiled; a numba cfunc that calls the
@@ -36,7 +37,9 @@ import frictionlab as fl  # noqa: E402
 import _loop  # noqa: E402
 import _peers  # noqa: E402
 
-RTOLS = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11)
+# half-decade steps from 1e-3 (until issue 11's third session: decades from 1e-4, where the
+# engine already passed, so its loosest passing tolerance was never looked for)
+RTOLS = (1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 3e-9, 1e-9, 3e-10, 1e-10, 3e-11, 1e-11)
 
 
 def _fmt_ms(s):

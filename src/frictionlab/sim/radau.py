@@ -84,6 +84,17 @@ RADAU_MIN_RUN Radau steps at 200, 400, 800 … explicit steps (the harmonic osci
 tests/sim/test_stiff_ode.py: 4 of them in 4,867 steps). Tried and not kept on the way: Hairer's
 stiffness count (3 positive tests, reset only after 6 negatives), a cost test against the last
 Radau run's largest step and a ρ(J) refresh every 8 explicit steps (11,700 steps at rtol 1e-8).
+
+Measured and not adopted (issue 11, third session): a Schur-complement factorisation that
+eliminates first the states whose Jacobian entries among themselves are zero off the diagonal
+(for ``paper/lugre-1`` z, ẑ0, ẑ1, σ̂2, m̂: a 4×4 LU instead of 9×9, with threshold pivoting).
+The pair of factorisations fell from 1.10 to 0.75 µs, but a solve pair did not get cheaper
+(0.78 µs both) and the kernel gained 0–2 % (lugre-1 13.65 → 13.40 ms; lip-3 slower); blocks of
+3–5 states lost 3–7 % to the bookkeeping, and every continuous-loop pin would have moved at the
+rounding level.  On the way: every call of a helper that takes the work tuple ``rw`` (26 arrays)
+passes all its arrays by value, ≈ 2.5 ns per array (a micro-benchmark: 7 ns per call with 5
+arrays, 50 ns with 26, 90 ns with 36); ten more arrays in ``rw`` cost lugre-1 0.5 ms, so new
+state belongs in existing arrays, and hot helpers should take the arrays they use.
 """
 from __future__ import annotations
 
