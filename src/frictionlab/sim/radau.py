@@ -85,6 +85,26 @@ tests/sim/test_stiff_ode.py: 4 of them in 4,867 steps). Tried and not kept on th
 stiffness count (3 positive tests, reset only after 6 negatives), a cost test against the last
 Radau run's largest step and a ρ(J) refresh every 8 explicit steps (11,700 steps at rtol 1e-8).
 
+Refreshing the Jacobian after a slow step (issue 11, fourth session)
+-------------------------------------------------------------------
+RADAU5 keeps the Jacobian after a step that converged in ≤ 2 iterations.  In the sliding phases
+of ``paper/lugre-1`` (h ≈ 0.006–0.013 s) such a kept Jacobian fails on the next step after
+almost every slow step: of the accepted two-iteration steps contracting at 0.4–0.5, 0.5–0.7 and
+> 0.7, the next attempt failed with the kept Jacobian in 78 %, 97 % and 96 % (340 such failures
+per run, each a wasted Newton attempt and LU pair, then the same Jacobian at the same point
+anyway).  On ``paper/nn-lip`` the same rates predict little (0.5 % and 18 %), and refreshing
+there after every slow step cost 60 % more Jacobians for 6 % more time.  So the decision is
+measured per run: after an accepted two-iteration step contracting slower than ``stale_rate``
+(0.4), the Jacobian is refreshed at once when the running estimate (weights 3/4 old, 1/4 new) of
+"a kept Jacobian failed after such a step" is above ½; every STALE_PROBE_EVERY-th such refresh is
+skipped, and each kept Jacobian's outcome updates the estimate.  ``paper/lugre-1``, rtol 1e-4:
+4044 → 3750 steps, 2143 → 1933 LU pairs, 932 → 953 Jacobians, 13.7 → 12.9 ms (min of 7, three
+interleaved process pairs); ``paper/lugre-2`` 44–46 → 41 ms, lugre-2-posdep 39.5 → 37.4 ms.
+Only the five continuous-loop LuGre scenarios with slow two-iteration steps change at all (at the
+integration-error level, ≤ 2.4e-9 m); every other built-in scenario is bit for bit the same.  Refreshing after every step slower than 0.3 (no
+estimate) gained the same on lugre-1 and lugre-2 but cost nn-lip 6 %; dividing the step by 1/0.7
+instead of 2 after a Newton failure with a fresh Jacobian gave more LU pairs (1965 against 1839).
+
 Measured and not adopted (issue 11, third session): a Schur-complement factorisation that
 eliminates first the states whose Jacobian entries among themselves are zero off the diagonal
 (for ``paper/lugre-1`` z, ẑ0, ẑ1, σ̂2, m̂: a 4×4 LU instead of 9×9, with threshold pivoting).
@@ -143,6 +163,11 @@ P = np.array([
     [1.0 / 3.0, -8.0 / 3.0, 10.0 / 3.0],
 ])
 NEWTON_MAXITER = 6
+#: a two-iteration Newton step contracting slower than this may leave a Jacobian that fails on
+#: the next step; it is refreshed at once while such steps mostly did (see the module docstring)
+JAC_STALE_RATE = 0.4
+#: of the refreshes the estimate asks for, every this-many-th is skipped to keep measuring
+STALE_PROBE_EVERY = 4
 
 # ---- Dormand–Prince 5(4) (Hairer, Nørsett & Wanner, *Solving ODEs I*, Table II.5.2; DOPRI5),
 # the explicit method of the stiffness-switching mode (``auto``), with its dense output (II.6)
@@ -180,23 +205,27 @@ RadauWork = namedtuple("RadauWork", "J Mr Mc pivr pivc Z Zprev W F f0 ytmp ftmp 
 # meta slots
 (M_HAVE_J, M_J_CURRENT, M_LU_H, M_HAVE_PREV, M_H_PREV, M_H_OLD, M_ERR_OLD, M_NEXT_OUT, M_NEWTON_CAP, M_AUTO,
  M_EXPLICIT, M_RHO, M_STIFF_COUNT, M_TRACE_N, M_DNORM, M_DOPRI_RUN, M_RADAU_RUN, M_PROBE,
- M_PROBED) = range(19)
+ M_PROBED, M_STALE_RATE, M_STALE_P, M_STALE_N, M_STALE_PENDING) = range(23)
 
 
-def make_radau_state(n, ns, auto: bool = False, trace: int = 0) -> RadauWork:
+def make_radau_state(n, ns, auto: bool = False, trace: int = 0, stale_rate: float = JAC_STALE_RATE) -> RadauWork:
     """Work arrays; ``meta`` = [have J, J current, LU step (−1 invalid), have prev, h_prev,
     h_old (error control), err_old, next output index, Newton-limited step cap, stiffness
     switching on (``auto``), DOPRI5 mode now, ρ(J) estimate, consecutive stiff DOPRI5 steps,
     rows of ``trace`` written, Newton norm of the first iteration, steps of the current DOPRI5
     run, steps of the current Radau run, DOPRI5 steps before the next hand-over to Radau, the
-    last switch back was such a hand-over].  ``trace`` > 0 records up to that many step attempts (see
-    :func:`_trace`) for diagnosis; 0 (the default) records nothing."""
+    last switch back was such a hand-over, ``stale_rate``, the estimated share of kept Jacobians
+    that failed after a slow step, such slow steps counted, a kept Jacobian awaiting its verdict].
+    ``trace`` > 0 records up to that many step attempts (see :func:`_trace`) for diagnosis; 0 (the
+    default) records nothing.  ``stale_rate`` is the contraction above which a two-iteration step
+    may refresh the Jacobian (module docstring, "Refreshing the Jacobian"); ``np.inf`` turns the
+    refresh off (the stepper of before issue 11's fourth session)."""
     return RadauWork(np.zeros((ns, ns)), np.zeros((ns, ns)), np.zeros((ns, ns), dtype=np.complex128),
                      np.zeros(ns, dtype=np.int64), np.zeros(ns, dtype=np.int64), np.zeros((3, n)),
                      np.zeros((3, n)), np.zeros((3, n)), np.zeros((3, n)), np.zeros(n), np.zeros(n),
                      np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n, dtype=np.complex128),
                      np.array([0.0, 0.0, -1.0, 0.0, 0.0, -1.0, -1.0, 1.0, 0.0, float(auto), 0.0, np.inf, 0.0, 0.0, 0.0,
-                               0.0, RADAU_MIN_RUN, EXPLICIT_PROBE, 0.0]),
+                               0.0, RADAU_MIN_RUN, EXPLICIT_PROBE, 0.0, stale_rate, 0.0, 0.0, 0.0]),
                      np.zeros(NOUT), np.zeros(NOUT),
                      np.zeros((3, n)), np.zeros((3, n)), np.zeros(ns), np.zeros(ns, dtype=np.complex128),
                      np.zeros(n), np.zeros((9, n)), np.zeros((trace, 8)))
@@ -697,6 +726,10 @@ def integrate_radau(fns, t0, t1, y, n, S, scale, bound, p, w, h, hmax, rtol, ato
             if meta[M_LU_H] != hh:
                 _factor(rw, ns, hh, st)
             converged, n_iter, rate = _newton(fns, t, y, hh, n, S, p, w, rw, out, st, rtol, atol, newton_tol)
+            if meta[M_STALE_PENDING] > 0.5:   # a kept Jacobian after a slow step: did it serve?
+                meta[M_STALE_PENDING] = 0.0
+                if meta[M_J_CURRENT] < 0.5:
+                    meta[M_STALE_P] = 0.75 * meta[M_STALE_P] + (0.0 if converged else 0.25)
             if not converged:
                 if rw.trace.shape[0] > 0:
                     _trace(rw, t, hh, 2 + 0.5 * (meta[M_J_CURRENT] < 0.5), n_iter, rate, -1.0)
@@ -751,6 +784,12 @@ def integrate_radau(fns, t0, t1, y, n, S, scale, bound, p, w, h, hmax, rtol, ato
             if stc != OK:
                 return stc, bad, t + hh, hh
             recompute = n_iter > 2 and rate > 1e-3
+            if not recompute and rate > meta[M_STALE_RATE]:
+                meta[M_STALE_N] += 1.0
+                if meta[M_STALE_P] > 0.5 and meta[M_STALE_N] % STALE_PROBE_EVERY != 0.0:
+                    recompute = True
+                else:
+                    meta[M_STALE_PENDING] = 1.0
             fac = _predict(h_try, meta[M_H_OLD], en, meta[M_ERR_OLD])
             fac = min(10.0, safety * fac)
             meta[M_H_OLD] = h_try
