@@ -104,6 +104,26 @@ Only the five continuous-loop LuGre scenarios with slow two-iteration steps chan
 integration-error level, ≤ 2.4e-9 m); every other built-in scenario is bit for bit the same.  Refreshing after every step slower than 0.3 (no
 estimate) gained the same on lugre-1 and lugre-2 but cost nn-lip 6 %; dividing the step by 1/0.7
 instead of 2 after a Newton failure with a fresh Jacobian gave more LU pairs (1965 against 1839).
+With the hold below, the refresh still gains lugre-1 12.6 → 12.2 ms and lugre-2 41.3 → 37.3 ms
+(refresh off and on, min of 7, three rounds in one process).
+
+Holding the step below a Newton failure (issue 11, fourth session)
+-----------------------------------------------------------------
+After a Newton failure with a fresh Jacobian the step is halved and then grows by at most 20 %
+per step — into the next failure: in lugre-1's sliding phases 6.0, 7.2, 8.6, 10.3 ms and a failure
+at 12.4 ms, one wasted attempt and LU pair per four steps.  Now the next HOLD_STEPS (20) accepted
+steps stay ≤ HOLD_FRAC (0.85) × the failed step, and growth resumes from the held step (the 20 %
+cap must not grow during the hold: in a first version it did, and after the hold paper/lugre-2-
+posdep jumped from 2.7 to 27 ms, failed four times and took an accurate-looking but wrong stretch:
+2.2e-7 m against 4e-10 m elsewhere).  A switch to DOPRI5 or an event ends the hold (the step that
+failed belonged to the phase before).  Newton failures per run: lugre-1 336 → 209, lugre-2 928
+→ 389, lugre-3 970 → 329, nn-lip 3904 → 1725; LU pairs lugre-3 6242 → 2637, nn-lip 31767 →
+19204.  Kernel time: lugre-1 12.7 → 12.2 ms, lugre-2 41 → 36 ms, lugre-3 35 → 27.6 ms, nn-lip
+312 → 304 ms; the errors stay at the integration-error level (lugre-1 against scipy Radau at
+rtol 1e-10: 7.96e-9 m at rtol 1e-4, 2.3e-8 m at rtol 3e-4).  Holds of 10 and 40 steps and
+fractions 0.8 and 0.9 gave the same within the noise.  An unlimited hold, tried before the
+release at switches and events existed, kept lugre-1 at the step of an early failure for the rest
+of the run (2.3 million steps, 3.7 s); pure-Radau runs have no switches, hence the step limit.
 
 Measured and not adopted (issue 11, third session): a Schur-complement factorisation that
 eliminates first the states whose Jacobian entries among themselves are zero off the diagonal
@@ -168,6 +188,10 @@ NEWTON_MAXITER = 6
 JAC_STALE_RATE = 0.4
 #: of the refreshes the estimate asks for, every this-many-th is skipped to keep measuring
 STALE_PROBE_EVERY = 4
+#: after a Newton failure with a fresh Jacobian at step h_f, the next HOLD_STEPS accepted Radau
+#: steps stay ≤ HOLD_FRAC · h_f (released at a switch to DOPRI5 or an event; module docstring)
+HOLD_FRAC = 0.85
+HOLD_STEPS = 20.0
 
 # ---- Dormand–Prince 5(4) (Hairer, Nørsett & Wanner, *Solving ODEs I*, Table II.5.2; DOPRI5),
 # the explicit method of the stiffness-switching mode (``auto``), with its dense output (II.6)
@@ -205,27 +229,33 @@ RadauWork = namedtuple("RadauWork", "J Mr Mc pivr pivc Z Zprev W F f0 ytmp ftmp 
 # meta slots
 (M_HAVE_J, M_J_CURRENT, M_LU_H, M_HAVE_PREV, M_H_PREV, M_H_OLD, M_ERR_OLD, M_NEXT_OUT, M_NEWTON_CAP, M_AUTO,
  M_EXPLICIT, M_RHO, M_STIFF_COUNT, M_TRACE_N, M_DNORM, M_DOPRI_RUN, M_RADAU_RUN, M_PROBE,
- M_PROBED, M_STALE_RATE, M_STALE_P, M_STALE_N, M_STALE_PENDING) = range(23)
+ M_PROBED, M_STALE_RATE, M_STALE_P, M_STALE_N, M_STALE_PENDING, M_HOLD_FRAC, M_HOLD_STEPS, M_FAIL_H,
+ M_HOLD) = range(27)
 
 
-def make_radau_state(n, ns, auto: bool = False, trace: int = 0, stale_rate: float = JAC_STALE_RATE) -> RadauWork:
+def make_radau_state(n, ns, auto: bool = False, trace: int = 0, stale_rate: float = JAC_STALE_RATE,
+                     hold_frac: float = HOLD_FRAC, hold_steps: float = HOLD_STEPS) -> RadauWork:
     """Work arrays; ``meta`` = [have J, J current, LU step (−1 invalid), have prev, h_prev,
     h_old (error control), err_old, next output index, Newton-limited step cap, stiffness
     switching on (``auto``), DOPRI5 mode now, ρ(J) estimate, consecutive stiff DOPRI5 steps,
     rows of ``trace`` written, Newton norm of the first iteration, steps of the current DOPRI5
     run, steps of the current Radau run, DOPRI5 steps before the next hand-over to Radau, the
     last switch back was such a hand-over, ``stale_rate``, the estimated share of kept Jacobians
-    that failed after a slow step, such slow steps counted, a kept Jacobian awaiting its verdict].
+    that failed after a slow step, such slow steps counted, a kept Jacobian awaiting its verdict,
+    ``hold_frac``, ``hold_steps``, the step of the last Newton failure, held steps left].
     ``trace`` > 0 records up to that many step attempts (see :func:`_trace`) for diagnosis; 0 (the
     default) records nothing.  ``stale_rate`` is the contraction above which a two-iteration step
     may refresh the Jacobian (module docstring, "Refreshing the Jacobian"); ``np.inf`` turns the
-    refresh off (the stepper of before issue 11's fourth session)."""
+    refresh off.  ``hold_frac``, ``hold_steps``: the hold after a Newton failure ("Holding the step
+    below a Newton failure"); ``hold_steps = 0`` turns it off.  Both off: the stepper of before
+    issue 11's fourth session."""
     return RadauWork(np.zeros((ns, ns)), np.zeros((ns, ns)), np.zeros((ns, ns), dtype=np.complex128),
                      np.zeros(ns, dtype=np.int64), np.zeros(ns, dtype=np.int64), np.zeros((3, n)),
                      np.zeros((3, n)), np.zeros((3, n)), np.zeros((3, n)), np.zeros(n), np.zeros(n),
                      np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n, dtype=np.complex128),
                      np.array([0.0, 0.0, -1.0, 0.0, 0.0, -1.0, -1.0, 1.0, 0.0, float(auto), 0.0, np.inf, 0.0, 0.0, 0.0,
-                               0.0, RADAU_MIN_RUN, EXPLICIT_PROBE, 0.0, stale_rate, 0.0, 0.0, 0.0]),
+                               0.0, RADAU_MIN_RUN, EXPLICIT_PROBE, 0.0, stale_rate, 0.0, 0.0, 0.0,
+                               hold_frac, hold_steps, 0.0, 0.0]),
                      np.zeros(NOUT), np.zeros(NOUT),
                      np.zeros((3, n)), np.zeros((3, n)), np.zeros(ns), np.zeros(ns, dtype=np.complex128),
                      np.zeros(n), np.zeros((9, n)), np.zeros((trace, 8)))
@@ -738,6 +768,8 @@ def integrate_radau(fns, t0, t1, y, n, S, scale, bound, p, w, h, hmax, rtol, ato
                     meta[M_J_CURRENT] = 1.0
                     meta[M_LU_H] = -1.0
                     continue
+                meta[M_FAIL_H] = hh
+                meta[M_HOLD] = meta[M_HOLD_STEPS]
                 hh *= 0.5
                 meta[M_LU_H] = -1.0
                 st[ST_REJECTED] += 1
@@ -819,6 +851,7 @@ def integrate_radau(fns, t0, t1, y, n, S, scale, bound, p, w, h, hmax, rtol, ato
                 jump(fns, t, y, p, w, ev, ftmp)
                 st[ST_EVENTS] += 1
                 meta[M_HAVE_PREV] = 0.0     # the solution has a kink: no extrapolation across it
+                meta[M_HOLD] = 0.0
                 recompute = True
             call(fns[F_RHS], t, y, p, w, f0, out)
             u0 = out[0]
@@ -841,11 +874,16 @@ def integrate_radau(fns, t0, t1, y, n, S, scale, bound, p, w, h, hmax, rtol, ato
             if meta[M_NEWTON_CAP] > 0.0:  # after a Newton failure grow at most 20 % per step
                 h = min(h, max(meta[M_NEWTON_CAP], hh) * 1.2)
                 meta[M_NEWTON_CAP] = min(h, max(meta[M_NEWTON_CAP], hh) * 1.2)
+            if meta[M_HOLD] > 0.0:
+                h = min(h, meta[M_HOLD_FRAC] * meta[M_FAIL_H])
+                meta[M_NEWTON_CAP] = min(meta[M_NEWTON_CAP], h)   # growth resumes from the held step
+                meta[M_HOLD] -= 1.0
             meta[M_RADAU_RUN] += 1.0
             if meta[M_AUTO] > 0.5 and h * meta[M_RHO] < EXPLICIT_BELOW and meta[M_RADAU_RUN] >= RADAU_MIN_RUN:
                 meta[M_EXPLICIT] = 1.0      # not stiff at this step size: DOPRI5 (f0 = f(t, y) is set)
                 meta[M_STIFF_COUNT] = 0.0
                 meta[M_DOPRI_RUN] = 0.0
+                meta[M_HOLD] = 0.0
                 if meta[M_PROBED] > 0.5 and meta[M_RADAU_RUN] <= RADAU_MIN_RUN:
                     meta[M_PROBE] *= 2.0    # Radau gave the phase back at once: probe less often
                 meta[M_PROBED] = 0.0
