@@ -134,7 +134,10 @@ The pair of factorisations fell from 1.10 to 0.75 µs, but a solve pair did not 
 rounding level.  On the way: every call of a helper that takes the work tuple ``rw`` (26 arrays)
 passes all its arrays by value, ≈ 2.5 ns per array (a micro-benchmark: 7 ns per call with 5
 arrays, 50 ns with 26, 90 ns with 36); ten more arrays in ``rw`` cost lugre-1 0.5 ms, so new
-state belongs in existing arrays, and hot helpers should take the arrays they use.
+state belongs in existing arrays, and hot helpers should take the arrays they use.  Done in the
+fourth session for :func:`_dopri`, :func:`_factor` and :func:`_jacobian` (≈ 5,500 calls per
+lugre-1 run): 12.15 → 11.5 ms on lugre-1 (min of 7, three interleaved process pairs), every
+built-in scenario bit for bit the same.
 """
 from __future__ import annotations
 
@@ -262,13 +265,13 @@ def make_radau_state(n, ns, auto: bool = False, trace: int = 0, stale_rate: floa
 
 
 @njit(cache=True)
-def _jacobian(fns, t, y, n, S, scale, p, w, rw, out, st):
+def _jacobian(fns, t, y, n, S, scale, p, w, f0, J, ytmp, ftmp, meta, out, st):
     st[ST_JACOBIANS] += 1
     u0 = out[0]
-    fd_jacobian(fns, t, y, rw.f0, n, S, scale, p, w, rw.J, rw.ytmp, rw.ftmp, out)
+    fd_jacobian(fns, t, y, f0, n, S, scale, p, w, J, ytmp, ftmp, out)
     out[0] = u0
-    if rw.meta[M_AUTO] > 0.5:
-        rw.meta[M_RHO] = _spectral_radius(rw.J, S.shape[0], rw.ytmp, rw.ftmp)
+    if meta[M_AUTO] > 0.5:
+        meta[M_RHO] = _spectral_radius(J, S.shape[0], ytmp, ftmp)
 
 
 @njit(cache=True)
@@ -315,13 +318,12 @@ def _spectral_radius(J, ns, v, u):
 
 
 @njit(cache=True)
-def _factor(rw, ns, hh, st):
+def _factor(J, Mr, Mc, pivr, pivc, meta, ns, hh, st):
     """Mr = μr/h − J and Mc = μc/h − J, LU-factorised (μ the eigenvalues of A⁻¹).
 
     :func:`frictionlab.sim.engine.lu_factor` with ``recip``: reciprocal pivots on the diagonal,
     |re| + |im| pivoting; the pair takes 0.56 µs against 1.26 µs for the general form (9×9, the
     Jacobian pattern of ``paper/lugre-1``)."""
-    J, Mr, Mc = rw.J, rw.Mr, rw.Mc
     mr = MU_REAL / hh
     mc = complex(MU_C_RE / hh, MU_C_IM / hh)
     for ii in range(ns):
@@ -330,9 +332,9 @@ def _factor(rw, ns, hh, st):
             Mc[ii, jj] = -J[ii, jj]
         Mr[ii, ii] += mr
         Mc[ii, ii] += mc
-    lu_factor(Mr, ns, rw.pivr, True)
-    lu_factor(Mc, ns, rw.pivc, True)
-    rw.meta[M_LU_H] = hh
+    lu_factor(Mr, ns, pivr, True)
+    lu_factor(Mc, ns, pivc, True)
+    meta[M_LU_H] = hh
     st[ST_LU] += 1
 
 
@@ -511,7 +513,7 @@ def _locate_radau(fns, t, y, hh, n, S, p, w, rw, out, st, rtol, atol, newton_tol
         c = b - gb * (b - a) / (gb - ga) if ga != gb else 0.5 * (a + b)
         if not (a < c < b):
             c = 0.5 * (a + b)
-        _factor(rw, ns, c, st)
+        _factor(rw.J, rw.Mr, rw.Mc, rw.pivr, rw.pivc, rw.meta, ns, c, st)
         conv, nit, rate = _newton(fns, t, y, c, n, S, p, w, rw, out, st, rtol, atol, newton_tol)
         if conv:
             for i in range(n):
@@ -548,11 +550,10 @@ def _locate_radau(fns, t, y, hh, n, S, p, w, rw, out, st, rtol, atol, newton_tol
 
 
 @njit(cache=True)
-def _dopri(fns, t, y, hh, n, p, w, rw, out, st):
+def _dopri(fns, t, y, hh, n, p, w, K, ys, ynew, ftmp, err, out, st):
     """One DOPRI5 step of size hh from (t, y) with k1 = rw.K[0] = f(t, y) given: k2..k7 into
     K[1..6] (k7 = f(t + hh, y1), FSAL), y1 into rw.ynew, the stage-6 state into K[7] (for the
     stiffness test), the embedded error h Σ e_i k_i into rw.err.  Returns out[0] of the k7 call."""
-    K, ys = rw.K, rw.ytmp
     for s_ in range(1, 7):
         for i in range(n):
             acc = y[i]
@@ -564,17 +565,17 @@ def _dopri(fns, t, y, hh, n, p, w, rw, out, st):
                 K[7, i] = ys[i]
         if s_ == 6:
             for i in range(n):
-                rw.ynew[i] = ys[i]
-        call(fns[F_RHS], t + DP_C[s_] * hh, ys, p, w, rw.ftmp, out)
+                ynew[i] = ys[i]
+        call(fns[F_RHS], t + DP_C[s_] * hh, ys, p, w, ftmp, out)
         for i in range(n):
-            K[s_, i] = rw.ftmp[i]
+            K[s_, i] = ftmp[i]
     K[8, 0] = out[0]    # u at (t + hh, y1): the next step's u0 (FSAL)
     st[ST_EXPLICIT_RHS] += 6
     for i in range(n):
         e = 0.0
         for j in range(7):
             e += DP_E[j] * K[j, i]
-        rw.err[i] = hh * e
+        err[i] = hh * e
     return out[0]
 
 
@@ -615,7 +616,7 @@ def _locate_dopri(fns, t, y, hh, n, p, w, rw, out, st, ev):
         c = b - gb * (b - a) / (gb - ga) if ga != gb else 0.5 * (a + b)
         if not (a < c < b):
             c = 0.5 * (a + b)
-        _dopri(fns, t, y, c, n, p, w, rw, out, st)
+        _dopri(fns, t, y, c, n, p, w, rw.K, rw.ytmp, rw.ynew, rw.ftmp, rw.err, out, st)
         events_at(fns, t + c, rw.ynew, p, w, rw.g1)
         gc = rw.g1[ev]
         if gc < 0.0 or (gc == 0.0 and ga > 0.0):
@@ -628,7 +629,7 @@ def _locate_dopri(fns, t, y, hh, n, p, w, rw, out, st, ev):
             if side == 1:
                 gb *= 0.5
             side = 1
-    _dopri(fns, t, y, b, n, p, w, rw, out, st)
+    _dopri(fns, t, y, b, n, p, w, rw.K, rw.ytmp, rw.ynew, rw.ftmp, rw.err, out, st)
     return b
 
 
@@ -667,7 +668,7 @@ def integrate_radau(fns, t0, t1, y, n, S, scale, bound, p, w, h, hmax, rtol, ato
             while True:
                 if hh < 1e-14 * max(1.0, abs(t)):
                     return STEP_TOO_SMALL, 0, t, hh
-                _dopri(fns, t, y, hh, n, p, w, rw, out, st)
+                _dopri(fns, t, y, hh, n, p, w, rw.K, rw.ytmp, rw.ynew, rw.ftmp, rw.err, out, st)
                 en = _dopri_norm(err, y, ynew, n, rtol * EXPLICIT_TOL, atol * EXPLICIT_TOL)
                 if not np.isfinite(en):
                     en = 1e10
@@ -744,7 +745,7 @@ def integrate_radau(fns, t0, t1, y, n, S, scale, bound, p, w, h, hmax, rtol, ato
                 return MAX_STEPS, 0, t, h
             continue
         if meta[M_HAVE_J] < 0.5:  # no Jacobian yet (or invalidated)
-            _jacobian(fns, t, y, n, S, scale, p, w, rw, out, st)
+            _jacobian(fns, t, y, n, S, scale, p, w, rw.f0, rw.J, rw.ytmp, rw.ftmp, rw.meta, out, st)
             meta[M_HAVE_J] = 1.0
             meta[M_J_CURRENT] = 1.0
             meta[M_LU_H] = -1.0
@@ -754,7 +755,7 @@ def integrate_radau(fns, t0, t1, y, n, S, scale, bound, p, w, h, hmax, rtol, ato
             if hh < 1e-14 * max(1.0, abs(t)):
                 return STEP_TOO_SMALL, 0, t, hh
             if meta[M_LU_H] != hh:
-                _factor(rw, ns, hh, st)
+                _factor(rw.J, rw.Mr, rw.Mc, rw.pivr, rw.pivc, rw.meta, ns, hh, st)
             converged, n_iter, rate = _newton(fns, t, y, hh, n, S, p, w, rw, out, st, rtol, atol, newton_tol)
             if meta[M_STALE_PENDING] > 0.5:   # a kept Jacobian after a slow step: did it serve?
                 meta[M_STALE_PENDING] = 0.0
@@ -764,7 +765,7 @@ def integrate_radau(fns, t0, t1, y, n, S, scale, bound, p, w, h, hmax, rtol, ato
                 if rw.trace.shape[0] > 0:
                     _trace(rw, t, hh, 2 + 0.5 * (meta[M_J_CURRENT] < 0.5), n_iter, rate, -1.0)
                 if meta[M_J_CURRENT] < 0.5:  # stale Jacobian: refresh and retry the same step
-                    _jacobian(fns, t, y, n, S, scale, p, w, rw, out, st)
+                    _jacobian(fns, t, y, n, S, scale, p, w, rw.f0, rw.J, rw.ytmp, rw.ftmp, rw.meta, out, st)
                     meta[M_J_CURRENT] = 1.0
                     meta[M_LU_H] = -1.0
                     continue
@@ -858,7 +859,7 @@ def integrate_radau(fns, t0, t1, y, n, S, scale, bound, p, w, h, hmax, rtol, ato
             if has_ev:
                 events_at(fns, t, y, p, w, rw.g0)
             if recompute:
-                _jacobian(fns, t, y, n, S, scale, p, w, rw, out, st)
+                _jacobian(fns, t, y, n, S, scale, p, w, rw.f0, rw.J, rw.ytmp, rw.ftmp, rw.meta, out, st)
                 meta[M_J_CURRENT] = 1.0
                 meta[M_LU_H] = -1.0
             else:
