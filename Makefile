@@ -23,8 +23,11 @@ reproduce: $(STAMP)
 	@echo "make: running frictionlab reproduce $(ARGS) (every scenario of Section 4; the first run compiles the kernels)"
 	$(BIN)/frictionlab reproduce $(ARGS)
 
+# the suite on TEST_JOBS processes (pytest-xdist, one test file per process at a time: a file's
+# module fixtures are built once); TEST_JOBS=1 runs it in this process
+TEST_JOBS ?= 2
 test: $(STAMP)
-	$(BIN)/python -m pytest $(ARGS)
+	$(BIN)/python -m pytest $(if $(filter 1,$(TEST_JOBS)),,-n $(TEST_JOBS) --dist loadfile) $(ARGS)
 
 # peers missing from .venv are skipped; install them with: $(BIN)/pip install -e ".[bench]"
 bench: $(STAMP)

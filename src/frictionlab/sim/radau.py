@@ -138,6 +138,25 @@ state belongs in existing arrays, and hot helpers should take the arrays they us
 fourth session for :func:`_dopri`, :func:`_factor` and :func:`_jacobian` (≈ 5,500 calls per
 lugre-1 run): 12.15 → 11.5 ms on lugre-1 (min of 7, three interleaved process pairs), every
 built-in scenario bit for bit the same.
+
+Which state sets the step, and per-state tolerances (issue 11, fifth session).  Counting, on
+``paper/lugre-1`` at rtol 1e-4, atol 1e-6, the state with the largest |err_i| / (atol + rtol |y_i|)
+in each error test: of Radau's, ẑ1 680, x 457, ẋ 239, m̂ 21 (z, ẑ0 and σ̂0–σ̂2 never); of
+DOPRI5's, ẑ1 2117, ẋ 863, σ̂1 28.  ẑ1 (3.22) relaxes at α|ẋ| onto ẋ/(α|ẋ|) + r, so it is as large
+as r, and it enters u (3.25) multiplied by α σ̂1 |ẋ| (up to ≈ 10⁸ N/m at the peak speed).  Two
+things follow, each measured on 12 Monte Carlo variants (fs, m ±30 %; max |x − x_ref| on the
+0.01-s grid against Radau at rtol 1e-10; rtol 1e-3 … 1e-5, atol = 0.01 rtol):
+
+* absolute tolerances from the states' declared scales (atol_i = atol · scale_i^β, the issue's
+  suggestion; scale = 1e-5 m for z, ẑ0, ẑ1) are slower at every accuracy: at rtol 3e-4 the worst
+  error is 3.9e-8 m at β = 0 (3,198 steps, 9.5 ms in the kernel), 3.9e-8 m at β = ½ (5,590
+  steps, 13.2 ms) and 6.5e-8 m at β = 1 (6,284 steps, 12.7 ms) — the tighter test on the observer
+  states buys nothing the loop needs;
+* loosening ẑ1 instead (its atol × 10 or × 100) leaves the steps where they were (3,648 and 3,749
+  against 3,760 at rtol 1e-4) — ẋ and x then set them — and only loses accuracy (worst error at
+  rtol 3e-4: 1.3e-7 and 4.2e-7 m against 3.9e-8 m).  So an exact (exponential) treatment of the
+  observer states alone would not shorten the step count either: the steps are set by the loop's
+  dynamics, not by one stiff state.
 """
 from __future__ import annotations
 
