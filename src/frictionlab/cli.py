@@ -159,7 +159,10 @@ def main(argv: list[str] | None = None) -> int:
             parser.print_help()
             return 2
         check_outputs(args)
-        rc = int(args.func(args) or 0)
+        from .interrupt import command_running
+
+        with command_running():
+            rc = int(args.func(args) or 0)
         if _interrupted():   # a Ctrl-C that a finalizer swallowed (see interrupt._on_sigint)
             raise KeyboardInterrupt
         return rc

@@ -46,11 +46,40 @@ def _unraisable(u) -> None:
     finalizer, a ctypes callback of numba's compiler) is reported as "Exception ignored …" with
     a traceback; it is the interrupt itself (remembered by :func:`_on_sigint`) or its fallout,
     so nothing is printed for it and the command ends with its one line.  Every other ignored
-    exception goes to the previous hook."""
-    if isinstance(u.exc_value, KeyboardInterrupt) or _requested[0]:
+    exception goes to the previous hook.
+
+    While a CLI command runs (:func:`command_running`), the ignored interrupt is sent again, as
+    a real SIGINT 20 ms later (from a timer thread: by then the callback or finalizer has
+    returned, and a real signal also wakes a main thread blocked in a wait), so that the command
+    ends now and not when its work is done: ``reproduce --sample-rate`` interrupted while numba
+    compiled a kernel outside a compiled section went on to start its worker pool and ran for
+    minutes (seen in the suite on 2026-12-22).  If it lands in such a callback again, it is
+    sent again."""
+    if isinstance(u.exc_value, KeyboardInterrupt):
         _requested[0] = True
+        if _state.get("command"):
+            timer = threading.Timer(0.02, _resend)
+            timer.daemon = True
+            timer.start()
+        return
+    if _requested[0]:
         return
     (_state.get("unraisable") or sys.__unraisablehook__)(u)
+
+
+def _resend() -> None:
+    if _state.get("command"):     # the command may have ended meanwhile (then it ends with 130 anyway)
+        os.kill(os.getpid(), signal.SIGINT)
+
+
+@contextlib.contextmanager
+def command_running():
+    """Around a CLI command: an interrupt ignored in a callback is sent again (:func:`_unraisable`)."""
+    _state["command"] = True
+    try:
+        yield
+    finally:
+        _state["command"] = False
 
 
 _requested = [False]

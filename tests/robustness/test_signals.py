@@ -57,7 +57,14 @@ def test_ctrl_c_during_reproduce_is_one_line(tmp_path, jobs):
     time.sleep(12.0)                                       # simulating
     assert proc.poll() is None, proc.stderr.read().decode()
     os.killpg(proc.pid, signal.SIGINT)                     # Ctrl-C: the whole process group
-    out, err = proc.communicate(timeout=60)
+    try:
+        out, err = proc.communicate(timeout=60)
+    except subprocess.TimeoutExpired:   # seen once (xdist run, 2026-12-22): say what was still running
+        ps = subprocess.run(["ps", "-o", "pid,stat,etime,wchan:20,args", "-s", str(proc.pid)], capture_output=True,
+                            text=True).stdout
+        os.killpg(proc.pid, signal.SIGKILL)
+        out, err = proc.communicate()
+        pytest.fail(f"still running 60 s after Ctrl-C:\n{ps}\nstderr:\n{err.decode()[-3000:]}")
     lines = [ln for ln in err.decode().strip().splitlines() if not ln.startswith("frictionlab: reproduce:")]
     assert proc.returncode == 130 and lines == ["frictionlab: interrupted"], (proc.returncode, err.decode())
     left = []
@@ -98,6 +105,38 @@ def test_ctrl_c_swallowed_by_a_finalizer_still_ends_with_one_line_and_130(monkey
     err = capsys.readouterr().err.strip().splitlines()
     assert err[-1] == "frictionlab: interrupted"
     assert interrupt.requested()
+
+
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
+def test_ctrl_c_lost_in_a_ctypes_callback_ends_the_command_at_once(monkeypatch, capsys):
+    """Seen in the suite (2026-12-22): a Ctrl-C that landed in a ctypes callback of numba's
+    compiler was ignored there, and ``reproduce --sample-rate`` went on for minutes (its worker
+    pool started 13 s after the interrupt).  The CLI's unraisable hook raises it again in the
+    main thread, so the command stops at its next Python instruction."""
+    import argparse
+    import ctypes
+
+    from frictionlab import cli, interrupt
+
+    monkeypatch.setattr(interrupt, "_requested", [False])
+    monkeypatch.setattr(sys, "unraisablehook", interrupt._unraisable)   # as interrupt.enable() installs it
+    done = []
+
+    def command(args):
+        callback = ctypes.CFUNCTYPE(None)(lambda: interrupt._on_sigint(2, None))  # SIGINT inside it
+        callback()                       # ctypes reports the KeyboardInterrupt as unraisable
+        for i in range(200):             # the rest of the command's work
+            done.append(i)
+            time.sleep(0.001)
+        return 0
+
+    parser = argparse.ArgumentParser()
+    parser.set_defaults(func=command)
+    monkeypatch.setattr(cli, "build_parser", lambda _cmd: parser)
+    monkeypatch.setattr(cli, "check_outputs", lambda _args: None)
+    assert cli.main([]) == 130
+    assert len(done) < 200, len(done)    # stopped ~20 ms later, not after the work
+    assert capsys.readouterr().err.strip().splitlines()[-1] == "frictionlab: interrupted"
 
 
 @pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")

@@ -14,7 +14,7 @@ from . import budget, engine, radau, sampled
 from .budget import forcing
 from .metrics import compute_metrics
 from .result import CHANNEL_UNITS, Result
-from .system import NW, W_DIR, W_MNOM, W_SIGMA, W_SLIDE, System, build_system
+from .system import NW, W_DIR, W_MNOM, W_SIGMA, W_SLIDE, System, build_system, shared_constants
 
 _PLAIN_SIM_KEYS = {"integrator", "jac_every", "solver", "rtol", "atol", "method", "h", "step", "loop", "Ts", "t_end",
                    "dt_out", "hmax", "max_steps", "metric_window"}
@@ -33,10 +33,11 @@ def _fingerprint(d):
 def get_system(friction, controller=None, filippov: bool = True, phase: bool = True) -> System:
     """The generated closed loop for these definitions (built once per structure per process);
     ``filippov=False, phase=False`` gives the literal right-hand side (see ``build_system``)."""
-    key = (_fingerprint(friction), _fingerprint(controller), filippov, phase)
+    share = shared_constants(friction, controller)
+    key = (_fingerprint(friction), _fingerprint(controller), filippov, phase, share)
     sysm = _SYSTEMS.get(key)
     if sysm is None:
-        sysm = _SYSTEMS[key] = build_system(friction, controller, filippov, phase)
+        sysm = _SYSTEMS[key] = build_system(friction, controller, filippov, phase, share)
     return sysm
 
 

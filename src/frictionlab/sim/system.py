@@ -204,9 +204,39 @@ def sliding_term(law, xd):
     return None
 
 
+def shared_constants(friction: Definition, controller: Definition | None) -> tuple:
+    """Names X of the controller's constants ``plant_X`` (a plant value the design takes as
+    known, :func:`frictionlab.controllers._common.known`) that equal the friction model's scalar
+    parameter X in these definitions.
+
+    The closed-loop kernels (``cl_*``) then read the plant's parameter for both, so that what
+    the design and the plant compute alike is computed once per call: the LuGre designs' known
+    α(ẋ) = σ0 / g(ẋ) and the plant's ż share the Stribeck curve g(ẋ) and its exp (paper/lugre-1:
+    two exp calls and two divisions become one each; the right-hand side ≈ 15 % cheaper).  The
+    values are equal, so the results are too; the controller's own kernels (sampled loop, C
+    export) keep reading its constants.  Part of :func:`frictionlab.sim.simulate.get_system`'s
+    key: a design whose constant differs from the plant's (none of the built-in ones) gets a
+    System of its own.
+    """
+    if controller is None:
+        return ()
+    fr = {q.name: q for q in friction.params if len(q.symbols) == 1}
+    out = []
+    for q in controller.params:
+        if q.configurable or len(q.symbols) != 1 or not q.name.startswith("plant_"):
+            continue
+        f = fr.get(q.name[len("plant_"):])
+        if f is not None and float(f.value[0]) == float(q.value[0]):
+            out.append(f.name)
+    return tuple(out)
+
+
 def build_system(friction: Definition, controller: Definition | None = None, filippov: bool = True,
-                 phase: bool = True) -> System:
+                 phase: bool = True, share: tuple = ()) -> System:
     """Generate (or load from the cache) the kernels of the closed loop ``friction`` + ``controller``.
+
+    ``share``: names from :func:`shared_constants` — the closed-loop kernels read the friction
+    parameter X wherever the controller reads its constant ``plant_X``.
 
     ``filippov``: integrate a sliding-mode sgn term of the law in the Filippov sense (below).
     ``phase``: integrate sgn ẋ and |ẋ| in their phase form with located reversals; ``False``
@@ -276,10 +306,17 @@ def build_system(friction: Definition, controller: Definition | None = None, fil
             raise ConfigError(f"controller {controller.type!r}: the law may not read its own output b.u")
         oracle = controller.uses("F_true") or controller.uses("m_true")
 
-    def ctrl_exprs(xs, vs, F_true, u_sym):
+    # the controller's known plant constants → the plant's parameters, in the closed loop only
+    shared = {}
+    if controller is not None and share:
+        fr_sym = {q.name: q.symbols[0] for q in friction.params if len(q.symbols) == 1}
+        shared = {q.symbols[0]: fr_sym[q.name[len("plant_"):]] for q in controller.params
+                  if q.name.startswith("plant_") and q.name[len("plant_"):] in share}
+
+    def ctrl_exprs(xs, vs, F_true, u_sym, closed=True):
         ci = controller.inputs
         sub = {ci.t: t, ci.x: xs, ci.v: vs, ci.xd: xd, ci.vd: vd, ci.ad: ad, ci.F_true: F_true, ci.m_true: m,
-               ci.u: u_sym}
+               ci.u: u_sym, **(shared if closed else {})}
         law = sp.sympify(controller.output).xreplace(sub)
         der = [sp.sympify(e).xreplace(sub) for e in controller.derivs]
         return law, der
@@ -421,7 +458,7 @@ def build_system(friction: Definition, controller: Definition | None = None, fil
     n_pre = 0
     if controller is not None:
         xm, vm = _w(W_XM), _w(W_VM)
-        law, der = ctrl_exprs(xm, vm, _w(W_F), _w(W_U))
+        law, der = ctrl_exprs(xm, vm, _w(W_F), _w(W_U), closed=False)
         # the rate of each state in its own derivative along the controller's loop: the law is
         # substituted for u (an observer driven by u, as in a DOB, sees u move with its state)
         diag = []
