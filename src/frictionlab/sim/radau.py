@@ -156,7 +156,12 @@ things follow, each measured on 12 Monte Carlo variants (fs, m ±30 %; max |x �
   against 3,760 at rtol 1e-4) — ẋ and x then set them — and only loses accuracy (worst error at
   rtol 3e-4: 1.3e-7 and 4.2e-7 m against 3.9e-8 m).  So an exact (exponential) treatment of the
   observer states alone would not shorten the step count either: the steps are set by the loop's
-  dynamics, not by one stiff state.
+  dynamics, not by one stiff state;
+* a smaller Newton block (the plant and the declared stiff states x, ẋ, z, ẑ0, ẑ1: a 5×5 LU
+  instead of 9×9, the estimates iterated as a fixed point — ``FULL_JACOBIAN_MAX_STATES = 0`` in
+  :mod:`frictionlab.sim.system`) doubles the steps and the Newton failures (rtol 3e-4: 7,793
+  steps, 521 failures, 18.7 ms against 3,198, 196 and 9.4 ms): the estimates' coupling to the
+  stiff states through r is too strong for a fixed point at h ≈ 10 ms.
 """
 from __future__ import annotations
 
