@@ -77,13 +77,24 @@ def test_ctrl_c_during_reproduce_is_one_line(tmp_path, jobs):
     assert not left, left
 
 
+def _as_cli_command(monkeypatch, command):
+    """Make ``frictionlab.cli.main([])`` run ``command(args)`` as its command; returns the parser."""
+    import argparse
+
+    from frictionlab import cli
+
+    parser = argparse.ArgumentParser()
+    parser.set_defaults(func=command)
+    monkeypatch.setattr(cli, "build_parser", lambda _cmd: parser)
+    monkeypatch.setattr(cli, "check_outputs", lambda _args: None)
+    return parser
+
+
 @pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")  # the ignored interrupt itself
 def test_ctrl_c_swallowed_by_a_finalizer_still_ends_with_one_line_and_130(monkeypatch, capsys):
     """A KeyboardInterrupt raised while a finalizer runs (a Dask future's __del__) is printed as
     "Exception ignored" and lost; the CLI's handler remembers it (interrupt.requested) and the
     command still ends with the interrupted line and exit code 130, not 0."""
-    import argparse
-
     from frictionlab import cli, interrupt
 
     monkeypatch.setattr(interrupt, "_requested", [False])
@@ -97,10 +108,7 @@ def test_ctrl_c_swallowed_by_a_finalizer_still_ends_with_one_line_and_130(monkey
         del f          # the exception is ignored by the interpreter; the command goes on
         return 0
 
-    parser = argparse.ArgumentParser()
-    parser.set_defaults(func=command)
-    monkeypatch.setattr(cli, "build_parser", lambda _cmd: parser)
-    monkeypatch.setattr(cli, "check_outputs", lambda _args: None)
+    _as_cli_command(monkeypatch, command)
     assert cli.main([]) == 130
     err = capsys.readouterr().err.strip().splitlines()
     assert err[-1] == "frictionlab: interrupted"
@@ -111,9 +119,8 @@ def test_ctrl_c_swallowed_by_a_finalizer_still_ends_with_one_line_and_130(monkey
 def test_ctrl_c_lost_in_a_ctypes_callback_ends_the_command_at_once(monkeypatch, capsys):
     """Seen in the suite (2026-12-22): a Ctrl-C that landed in a ctypes callback of numba's
     compiler was ignored there, and ``reproduce --sample-rate`` went on for minutes (its worker
-    pool started 13 s after the interrupt).  The CLI's unraisable hook raises it again in the
-    main thread, so the command stops at its next Python instruction."""
-    import argparse
+    pool started 13 s after the interrupt).  While a command runs, the CLI's unraisable hook
+    sends SIGINT again 20 ms later, so the command stops then, not after its work."""
     import ctypes
 
     from frictionlab import cli, interrupt
@@ -130,10 +137,7 @@ def test_ctrl_c_lost_in_a_ctypes_callback_ends_the_command_at_once(monkeypatch, 
             time.sleep(0.001)
         return 0
 
-    parser = argparse.ArgumentParser()
-    parser.set_defaults(func=command)
-    monkeypatch.setattr(cli, "build_parser", lambda _cmd: parser)
-    monkeypatch.setattr(cli, "check_outputs", lambda _args: None)
+    _as_cli_command(monkeypatch, command)
     assert cli.main([]) == 130
     assert len(done) < 200, len(done)    # stopped ~20 ms later, not after the work
     assert capsys.readouterr().err.strip().splitlines()[-1] == "frictionlab: interrupted"
@@ -146,7 +150,6 @@ def test_ctrl_c_that_breaks_a_compilation_still_ends_with_one_line_and_130(monke
     RuntimeError("no compiled object yet ..."), which ended the CLI with a traceback and exit 1.
     After a Ctrl-C, any such error ends with the interrupted line and 130; without one, an
     unexpected error still propagates."""
-    import argparse
 
     from frictionlab import cli, interrupt
 
@@ -159,10 +162,7 @@ def test_ctrl_c_that_breaks_a_compilation_still_ends_with_one_line_and_130(monke
             pass                              # ... and dropped by ctypes
         raise RuntimeError("no compiled object yet for <Library 'cl_events'>")
 
-    parser = argparse.ArgumentParser()
-    parser.set_defaults(func=command)
-    monkeypatch.setattr(cli, "build_parser", lambda _cmd: parser)
-    monkeypatch.setattr(cli, "check_outputs", lambda _args: None)
+    parser = _as_cli_command(monkeypatch, command)
     assert cli.main([]) == 130
     assert capsys.readouterr().err.strip().splitlines() == ["frictionlab: interrupted"]
 
