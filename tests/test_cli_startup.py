@@ -60,3 +60,15 @@ def test_models_table_keeps_every_description_whole(capsys):
         assert " ".join(m["description"].rstrip(".").split()) in " ".join(cells.split()), m["name"]
         for p in m["parameters"]:
             assert f"{p['name']} [{p['unit'] or '-'}]" in out      # units survive rich's markup
+
+
+def test_a_run_on_the_engine_imports_no_reference_or_table_library():
+    """`frictionlab run` on the engine never needs scipy.integrate/optimize/signal/stats, pandas,
+    matplotlib or dask: each would add to every run's start-up (docs/engine.md, "Start-up")."""
+    code = ("import sys, io, contextlib\nfrom frictionlab.cli import main\n"
+            "with contextlib.redirect_stdout(io.StringIO()):\n    rc = main(['run', 'paper/lugre-1', '--json'])\n"
+            "heavy = [m for m in ('scipy.integrate', 'scipy.optimize', 'scipy.signal', 'scipy.stats', 'pandas',"
+            " 'matplotlib', 'dask', 'distributed', 'optuna') if m in sys.modules]\nprint(rc, ','.join(heavy))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["0"], f"`frictionlab run` imported {out.stdout.strip()}"

@@ -45,8 +45,7 @@ from numba import njit
 
 from .errors import ConfigError
 from .errors import DataError
-from .identify.data import evaluate
-from .identify.data import read_variables
+from .datafiles import evaluate, read_variables
 
 KINDS = {"sine": 0, "constant": 1, "multisine": 2, "ramp": 3, "chirp": 4, "file": 5}
 #: the least number of samples a ``file`` trajectory needs (a not-a-knot cubic)

@@ -125,7 +125,7 @@ from __future__ import annotations
 
 import numpy as np
 import sympy as sp
-from scipy.integrate import solve_ivp
+from ..reference_ode import solve_ivp
 
 from ..errors import DivergenceError, ParameterError
 from ..symbolic import functions as _f

@@ -21,7 +21,7 @@ import math
 import warnings
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from ..reference_ode import solve_ivp
 
 from ..errors import DivergenceError, check_positive
 from ..symbolic import functions as _f

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit
-from scipy.integrate import solve_ivp
+from ..reference_ode import solve_ivp
 
 from ..errors import DivergenceError, ParameterError, SolverError, check_finite, check_positive
 from .ffi import call

@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 from numba import njit
-from scipy.integrate import solve_ivp
+from ..reference_ode import solve_ivp
 
 from ..errors import DivergenceError
 from ..system.assemble import setup_system
