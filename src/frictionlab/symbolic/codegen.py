@@ -331,9 +331,26 @@ def build_module(functions: list, doc: str = "", extra_source: str = ""):
             with os.fdopen(fd, "w") as fh:
                 fh.write(src)
             os.replace(tmp, path)
-        if str(d) not in sys.path:
-            sys.path.append(str(d))
-        importlib.invalidate_caches()
-        mod = importlib.import_module(name)
-        _MODULES[name] = mod
-        return mod
+        return _import(d, name)
+
+
+def _import(d: Path, name: str):
+    if str(d) not in sys.path:
+        sys.path.append(str(d))
+    importlib.invalidate_caches()
+    mod = importlib.import_module(name)
+    _MODULES[name] = mod
+    return mod
+
+
+def load_module(name: str):
+    """The generated module ``name`` (``flgen_<hash>``) from the on-disk cache, or None when its
+    file is gone (then the caller generates it again)."""
+    with _LOCK:
+        mod = _MODULES.get(name)
+        if mod is not None:
+            return mod
+        d = cache_dir()
+        if not (d / f"{name}.py").is_file():
+            return None
+        return _import(d, name)

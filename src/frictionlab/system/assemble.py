@@ -35,6 +35,7 @@ from .expressions import shared_constants
 from .friction import friction_kernels
 from .loop import Layout, Loop
 from .slots import NW
+from . import stored
 
 
 @dataclass
@@ -47,13 +48,23 @@ class System:
     module: object
     stick: bool
     oracle: bool
-    names: dict = field(default_factory=dict)   # kernel name → its codegen.Function (C via .c_body())
+    kernel_names: frozenset = frozenset()       # the kernels the module holds
     S_cl: np.ndarray = None                     # Jacobian block of cl_rhs (state indices)
     S_pl: np.ndarray = None                     # Jacobian block of pl_rhs
     phase_cl: bool = False                      # cl_rhs in phase form (reversal events)
     phase_pl: bool = False
     sliding: bool = False                       # cl_rhs integrates a sliding-mode sgn in the Filippov sense
     n_pre: int = 0                              # per-sample slots w[NW:NW + n_pre] that ctrl_pre fills
+    build: tuple = ()                           # (filippov, phase, share) it was built with
+    functions: dict | None = field(default=None, repr=False)   # kernel name → codegen.Function, when built here
+
+    @property
+    def names(self) -> dict:
+        """Kernel name → its :class:`~frictionlab.symbolic.codegen.Function` (the C exporter reads
+        ``.c_body()``); a System loaded from the disk cache regenerates them on first use."""
+        if self.functions is None:
+            self.functions = build_system(self.friction, self.controller, *self.build).functions
+        return self.functions
 
     @property
     def nw(self) -> int:
@@ -62,7 +73,7 @@ class System:
 
     def address(self, kernel: str) -> int:
         """Address of a generated kernel (compiled on first use; cached on disk)."""
-        if kernel not in self.names:
+        if kernel not in self.kernel_names:
             return 0
         return self.module.address(kernel)
 
@@ -113,9 +124,9 @@ def build_system(friction: Definition, controller: Definition | None = None, fil
     funcs += event_kernels(lp, slide, zeta_eq)
     doc = f"friction {friction.type!r}" + (f", controller {controller.type!r}" if controller is not None else "")
     mod = build_module(funcs, doc=doc)
-    return System(friction, controller, lp.layout, mod, lp.stick, lp.oracle, {f.name: f for f in funcs},
+    return System(friction, controller, lp.layout, mod, lp.stick, lp.oracle, frozenset(f.name for f in funcs),
                   np.array(lp.S_cl, dtype=np.int64), np.array(lp.S_pl, dtype=np.int64), lp.phase_cl, lp.phase_pl,
-                  slide is not None, n_pre)
+                  slide is not None, n_pre, (filippov, phase, share), {f.name: f for f in funcs})
 
 
 _SYSTEMS: dict = {}
@@ -152,7 +163,13 @@ def get_system(friction, controller=None, filippov: bool = True, phase: bool = T
     sysm = _SYSTEMS.get(key)
     if sysm is None:
         try:
-            sysm = build_system(friction, controller, filippov, phase, share)
+            k = stored.key(friction, controller, (filippov, phase, share))
+            rec = stored.load(k)
+            if rec is not None:
+                sysm = System(friction, controller, **rec)
+            else:
+                sysm = build_system(friction, controller, filippov, phase, share)
+                stored.save(k, sysm)
         except FrictionlabError:
             raise
         except Exception as exc:  # noqa: BLE001 - a user's expressions that cannot be compiled: theirs
