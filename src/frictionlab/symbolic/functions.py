@@ -23,9 +23,37 @@ def where(cond, a, b):
     return sp.Piecewise((a, cond), (b, True))
 
 
+class Max(sp.Max):
+    """max(a, b, …) as sympy's ``Max``, without its search for arguments that dominate others.
+
+    sympy compares every pair of symbolic arguments (``a >= b`` under the assumptions, then
+    ``factor_terms(a - b)``) each time an expression holding a Max is rebuilt — by a
+    substitution, a derivative, the phase form, common sub-expressions; for a law's arguments
+    it almost never decides anything, and for the GMS model's clipped elements it was most of
+    the time of generating a loop (docs/engine.md, "Start-up").  Numbers and identical
+    arguments are still merged; the value is the same either way."""
+
+    @classmethod
+    def _is_connected(cls, x, y):
+        if x == y:
+            return True
+        return super()._is_connected(x, y) if (x.is_number and y.is_number) else False
+
+
+class Min(sp.Min):
+    """min(a, b, …) as sympy's ``Min``, without its pairwise search (see :class:`Max`)."""
+
+    @classmethod
+    def _is_connected(cls, x, y):
+        if x == y:
+            return True
+        return super()._is_connected(x, y) if (x.is_number and y.is_number) else False
+
+
 def clip(a, lo, hi):
     """min(max(a, lo), hi)."""
-    return sp.Min(sp.Max(a, lo), hi)
+    return Min(Max(a, lo), hi)
 
 
-__all__ = ["sgn", "tanh", "exp", "sqrt", "log", "sin", "cos", "absolute", "Piecewise", "pi", "where", "clip"]
+__all__ = ["sgn", "tanh", "exp", "sqrt", "log", "sin", "cos", "absolute", "Piecewise", "pi", "where", "clip",
+           "Max", "Min"]

@@ -13,6 +13,7 @@ import sympy as sp
 
 from ..symbolic.builder import Definition
 from ..symbolic.codegen import Function
+from ..symbolic.functions import Max, Min
 from .slots import W_NAMES
 
 
@@ -53,6 +54,9 @@ def has_kink(exprs, v) -> bool:
 
 def derivative(e, s):
     """∂e/∂s with the distributions of sgn/|·|/max/min replaced by their values off the kink."""
+    e = sp.sympify(e)
+    if s not in e.free_symbols:      # most entries of a Jacobian: no need to walk the expression
+        return sp.S.Zero
     d = sp.diff(e, s)
     d = d.replace(lambda q: isinstance(q, sp.Derivative) and q.expr.func in (sp.sign, sp.Heaviside),
                   lambda q: sp.S.Zero)
@@ -179,7 +183,7 @@ def set_valued_law(law, xd, Ts, m_nom, gz_prev, r_prev):
         if G.has(z):
             continue  # not linear in sgn r
         raw = (gz_prev + m_nom * (2 * arg - r_prev) / Ts) / G
-        zeta = sp.Piecewise((sp.Min(sp.Max(raw, -1), 1), G > 0), (s, True))
+        zeta = sp.Piecewise((Min(Max(raw, -1), 1), G > 0), (s, True))
         return lz.xreplace({z: zeta}), G * zeta, arg
     return law, sp.S.Zero, sp.S.Zero
 

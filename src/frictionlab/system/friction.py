@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import sympy as sp
 
+from ..symbolic.functions import Max, Min
 from .expressions import Kernel, w_symbol
 from .loop import Loop
 from .slots import W_A, W_D, W_U, W_UDOT, W_VM, W_XM
@@ -25,7 +26,7 @@ def friction_kernels(lp: Loop) -> list:
         band = next((p.symbols[0] for p in friction.params if p.name == "dv"), None) \
             if friction.stiction is not None else None
         at_rest = sp.Eq(v, 0) if band is None else sp.Abs(v) < band
-        F_eval = sp.Piecewise((sp.Min(sp.Max(lp.u_app, neg), pos), at_rest), (lp.F_expr, True))
+        F_eval = sp.Piecewise((Min(Max(lp.u_app, neg), pos), at_rest), (lp.F_expr, True))
     fbody = ([("out[0]", F_eval.xreplace(fsub2))]
              + [(f"dy[{i}]", e.xreplace(fsub2)) for i, e in enumerate(lp.dF_expr)])
     funcs = [Kernel("fr_eval", lf, fbody, "",
