@@ -227,3 +227,17 @@ def test_chirp_needs_its_band():
         traj_setup(kind="chirp", f0_hz=1.0, duration_s=2.0)
     with pytest.raises(ConfigError, match=r"trajectory\.f0_hz must be > 0"):
         traj_setup(kind="chirp", f0_hz=0.0, f1_hz=2.0, duration_s=2.0, method="logarithmic")
+
+
+@pytest.mark.parametrize("fc, x_scale, match", [
+    (1e-100, 1.0, r"smoothing_hz = 1e-100 is out of range .* weight λ .* is inf"),
+    (1e300, 1.0, r"smoothing_hz = 1e\+300 is out of range .* weight λ .* is 0\)"),
+    (5.0, 1e307, r"smoothing spline with trajectory\.smoothing_hz = 5\.0 cannot be computed"),
+])
+def test_a_smoothing_cut_off_that_overflows_is_one_line_naming_the_key(fc, x_scale, match):
+    """Issue 30, family 2: a cut-off whose weight λ = 1/(h̄ (2π f_c)⁴) overflows, or positions whose
+    smoothed coefficients do, were an OverflowError or scipy's "array must not contain infs or NaNs"."""
+    t = np.arange(2001) * H
+    with pytest.raises(ConfigError, match=match) as ei:
+        spline_block(t, x_scale * np.sin(2 * np.pi * t), smoothing_hz=fc)
+    assert "Nyquist frequency 500 Hz" in str(ei.value)

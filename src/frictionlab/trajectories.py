@@ -217,9 +217,26 @@ def spline_block(t, x, smoothing_hz: float | None = None, offset: float = 0.0, s
         c = CubicSpline(t, x, bc_type="not-a-knot").c.T            # (n, 4), highest power first
     else:
         h = t[-1] / (t.size - 1)
-        g = make_smoothing_spline(t, x, lam=1.0 / (h * (2.0 * np.pi * smoothing_hz) ** 4))
-        mid = 0.5 * (t[:-1] + t[1:])
-        c = np.column_stack([g(mid, 3) / 6.0, g(t[:-1], 2) / 2.0, g(t[:-1], 1), g(t[:-1])])
+        with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+            lam = float(1.0 / (h * np.float64(2.0 * np.pi * float(smoothing_hz)) ** 4))
+        nyquist = 0.5 / h
+        if not (math.isfinite(lam) and lam > 0.0):
+            raise ConfigError(f"{source}: trajectory.smoothing_hz = {smoothing_hz!r} is out of range for samples "
+                              f"{h:.3g} s apart (its smoothing weight λ = 1/(h̄ (2π f_c)⁴) is {lam:g}); give a "
+                              f"cut-off between {1.0 / t[-1]:.3g} Hz and the Nyquist frequency {nyquist:.3g} Hz")
+        try:
+            with np.errstate(over="raise", invalid="raise"):
+                g = make_smoothing_spline(t, x, lam=lam)
+                mid = 0.5 * (t[:-1] + t[1:])
+                c = np.column_stack([g(mid, 3) / 6.0, g(t[:-1], 2) / 2.0, g(t[:-1], 1), g(t[:-1])])
+        except (FloatingPointError, ValueError, OverflowError, np.linalg.LinAlgError) as exc:
+            c, why = None, f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"[:120]
+        else:
+            why = "its coefficients are not finite"
+        if c is None or not np.all(np.isfinite(c)):
+            raise ConfigError(f"{source}: the smoothing spline with trajectory.smoothing_hz = {smoothing_hz!r} "
+                              f"cannot be computed ({why}); give a cut-off between {1.0 / t[-1]:.3g} Hz and the "
+                              f"Nyquist frequency {nyquist:.3g} Hz")
     n = t.size - 1
     return np.concatenate([[float(offset), float(n), 4.0], t, np.ascontiguousarray(c).ravel()])
 
