@@ -5,7 +5,7 @@ import math
 import shlex
 import sys
 from ..errors import ConfigError
-from .pipeline import reproduce
+from .pipeline import reproduce, usable_cores
 
 
 def register(subparsers) -> None:
@@ -22,8 +22,9 @@ def register(subparsers) -> None:
                    help="run only these scenarios (paper/lugre-1 or lugre-1)")
     p.add_argument("--no-extras", action="store_true",
                    help="skip the canonical LuGre experiments and the friction-model plots")
-    p.add_argument("--jobs", type=int, default=1, metavar="N",
-                   help="simulate N scenarios in parallel worker processes (default 1)")
+    p.add_argument("--jobs", type=int, default=None, metavar="N",
+                   help="simulate N scenarios in parallel worker processes (default: the cores this process "
+                        "may use; 1 runs everything in this process)")
     p.add_argument("--no-investigate", action="store_true",
                    help="skip the variant runs that investigate each failing claim")
     p.add_argument("--sample-rate", action="store_true",
@@ -54,10 +55,12 @@ def _run(args) -> int:
         command += " --sample-rate"
     if args.emps is not None:
         command += " --emps" + (" " + shlex.quote(args.emps) if args.emps else "")
-    if args.jobs < 1:
+    if args.jobs is not None and args.jobs < 1:
         raise ConfigError(f"--jobs must be >= 1, got {args.jobs!r}")
-    if args.jobs > 1:
+    if args.jobs is not None:
         command += f" --jobs {args.jobs}"
+    else:
+        args.jobs = usable_cores()
     out = reproduce(args.out, t_end=args.t_end, only=args.only, progress=not args.no_progress,
                     extras_on=not args.no_extras, jobs=args.jobs, command=command,
                     investigate=not args.no_investigate, sample_rate=args.sample_rate,

@@ -17,6 +17,7 @@ from __future__ import annotations
 import csv
 import datetime as _dt
 import json
+import os
 import platform
 import subprocess
 import time
@@ -469,6 +470,14 @@ def preflight(out_dir, t_end, only, jobs, overrides, force: bool = False, announ
         announce(f"reproduce: {len(names)} scenarios, simulations ≈ {budget.human_time(total / max(1, jobs))}"
                  + (f" on {jobs} jobs" if jobs > 1 else ""))
     return names
+
+
+def usable_cores() -> int:
+    """The cores this process may run on (its CPU affinity; ``os.cpu_count()`` where there is none)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
 
 
 def _simulate_all(names, t_end, overrides, jobs, pg, task, force=False) -> dict:
