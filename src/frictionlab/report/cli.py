@@ -7,6 +7,9 @@ import sys
 from ..errors import ConfigError
 from .pipeline import reproduce, usable_cores
 
+#: up to this many scenarios (--only) run in this process by default
+FEW_SCENARIOS = 4
+
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
@@ -24,7 +27,7 @@ def register(subparsers) -> None:
                    help="skip the canonical LuGre experiments and the friction-model plots")
     p.add_argument("--jobs", type=int, default=None, metavar="N",
                    help="simulate N scenarios in parallel worker processes (default: the cores this process "
-                        "may use; 1 runs everything in this process)")
+                        f"may use, or 1 for --only with up to {FEW_SCENARIOS} scenarios; 1 runs everything in this process)")
     p.add_argument("--no-investigate", action="store_true",
                    help="skip the variant runs that investigate each failing claim")
     p.add_argument("--sample-rate", action="store_true",
@@ -59,8 +62,8 @@ def _run(args) -> int:
         raise ConfigError(f"--jobs must be >= 1, got {args.jobs!r}")
     if args.jobs is not None:
         command += f" --jobs {args.jobs}"
-    else:
-        args.jobs = usable_cores()
+    else:   # a worker starts in seconds (imports, kernels from the cache): a few scenarios run faster here
+        args.jobs = 1 if args.only and len(args.only) <= FEW_SCENARIOS else usable_cores()
     out = reproduce(args.out, t_end=args.t_end, only=args.only, progress=not args.no_progress,
                     extras_on=not args.no_extras, jobs=args.jobs, command=command,
                     investigate=not args.no_investigate, sample_rate=args.sample_rate,
