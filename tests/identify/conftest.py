@@ -40,7 +40,8 @@ def synthetic_mass(seed: int = 0, duration: float = 20.0, fs: float = 1000.0, st
     rng = np.random.default_rng(seed)
     q = np.round(sol.y[0] / QUANT) * QUANT
     force = u(t) + FORCE_NOISE * rng.standard_normal(t.size)
-    return Measurement(t, q, force, source=f"synthetic-{seed}")
+    # the force is sampled from a continuous u(t) (a force sensor, not a held command): hold none
+    return Measurement(t, q, force, source=f"synthetic-{seed}", hold="none")
 
 
 @pytest.fixture(scope="session")

@@ -8,7 +8,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..errors import ConfigError
+from ..errors import ConfigError, ParameterError
 from ..models.lugre import LuGre
 from .data import Measurement, load_measurement
 from .idim import IdimOptions, IdimResult, build_rows, idim_ls
@@ -50,7 +50,8 @@ def lugre_from_measurement(meas: Measurement, idim: IdimResult, opts: IdimOption
 
 
 def identify(data, method: str = "idim-ls", *, preset: str | None = None, mapping: dict | None = None,
-             model=None, form: str = "gaussian", free=None, options: IdimOptions | None = None, **presliding):
+             model=None, form: str = "gaussian", free=None, options: IdimOptions | None = None,
+             hold: str | None = None, **presliding):
     """Identify friction from a measurement, as ``frictionlab identify DATA --method METHOD`` does.
 
     Parameters
@@ -78,6 +79,12 @@ def identify(data, method: str = "idim-ls", *, preset: str | None = None, mappin
         Fitted parameters of ``lugre`` and ``presliding``.
     options : IdimOptions, optional
         Filtering and decimation of the regression rows (cut-off 50 Hz, order 4, decimation 20).
+    hold : {"auto", "zoh", "none"}, optional
+        How the force acts between the samples (replaces ``options.hold``): ``zoh`` — a drive's
+        command held over each sample, aligned by half a sample; ``none`` — the force at the
+        sample instants; ``auto`` (default) — the data set's declared hold (EMPS: ``none``), else
+        ``zoh`` for a uniformly sampled log (:func:`~frictionlab.identify.idim.resolve_hold`).
+        Not with ``method="presliding"``.
     **presliding
         Further arguments of :func:`~frictionlab.identify.presliding.fit_presliding` (``kind``,
         ``m`` in kg, ``windows``, ``v0``, ``ratio`` …); only with ``method="presliding"``.
@@ -103,16 +110,11 @@ def identify(data, method: str = "idim-ls", *, preset: str | None = None, mappin
     >>> fit.parameters["Fc"]                                           # doctest: +SKIP
     20.44...
     """
-    if method not in METHODS:
-        raise ConfigError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
-    if presliding and method != "presliding":
-        raise ConfigError(f"{', '.join(sorted(presliding))}: arguments of method='presliding', not {method!r}")
-    if model is not None and method in ("stribeck", "lugre"):
-        raise ConfigError(f"model applies to method='idim-ls' or 'presliding', not {method!r}")
-    if free is not None and method in ("idim-ls", "stribeck"):
-        raise ConfigError(f"free applies to method='lugre' or 'presliding', not {method!r}")
+    _check_arguments(method, presliding, model=model, free=free, hold=hold, options=options)
     meas = data if isinstance(data, Measurement) else load_measurement(data, preset=preset, mapping=mapping)
     opts = options or IdimOptions()
+    if hold is not None:
+        opts = replace(opts, hold=hold)
     if method == "presliding":
         return fit_presliding(meas.t, meas.q, meas.force, model=model or "lugre", free=free, **presliding)
     if method == "idim-ls":
@@ -121,3 +123,19 @@ def identify(data, method: str = "idim-ls", *, preset: str | None = None, mappin
     if method == "stribeck":
         return stribeck_from_rows(build_rows(meas, idim.regressor, opts), idim, form)[0]
     return lugre_from_measurement(meas, idim, opts, ("sigma0", "sigma1") if free is None else free)[0]
+
+
+def _check_arguments(method: str, presliding: dict, *, model, free, hold, options) -> None:
+    """ConfigError for an unknown method or an argument the method does not take."""
+    if method not in METHODS:
+        raise ConfigError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
+    if presliding and method != "presliding":
+        raise ConfigError(f"{', '.join(sorted(presliding))}: arguments of method='presliding', not {method!r}")
+    if model is not None and method in ("stribeck", "lugre"):
+        raise ConfigError(f"model applies to method='idim-ls' or 'presliding', not {method!r}")
+    if free is not None and method in ("idim-ls", "stribeck"):
+        raise ConfigError(f"free applies to method='lugre' or 'presliding', not {method!r}")
+    if hold is not None and method == "presliding":
+        raise ConfigError("hold applies to the sliding methods (idim-ls, stribeck, lugre), not 'presliding'")
+    if options is not None and not isinstance(options, IdimOptions):
+        raise ParameterError(f"options must be an IdimOptions, got {type(options).__name__}")

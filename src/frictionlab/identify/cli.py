@@ -2,7 +2,7 @@
 
     frictionlab identify DATA [--preset emps] [--model coulomb-viscous-offset|asymmetric|lip:sgn,v,...]
                          [--method idim-ls|stribeck|lugre|presliding] [--validate DATA2] [--out DIR] [--json]
-                         [--save MODEL.toml]
+                         [--hold auto|zoh|none] [--save MODEL.toml]
     frictionlab identify LOG.json [LOG …] --preset xl330 [--model m1..m6] [--validate LOG …] [--save servo.toml]
                          (smart-servo logs: :mod:`frictionlab.servo.cli`)
     frictionlab identify DATA --method presliding [--kind hysteresis|response] [--mass KG]
@@ -75,10 +75,7 @@ def register(subparsers) -> None:
                    help="--windows reversals: largest displacement from the reversal kept, m (default 5e-5)")
     g.add_argument("--ratio", type=float, default=2.0,
                    help="gms: ratio of the geometric grid of break-away displacements (default 2)")
-    p.add_argument("--cutoff", type=float, default=50.0, help="Butterworth cut-off, Hz (default 50)")
-    p.add_argument("--order", type=int, default=4, help="Butterworth order (default 4)")
-    p.add_argument("--decimation", type=int, default=20, help="decimation factor of the rows (default 20)")
-    p.add_argument("--trim", type=int, default=None, help="samples trimmed at each end (default 10·fs/cutoff)")
+    _add_row_arguments(p)
     p.add_argument("--validate", metavar="DATA2", nargs="+", help="second measurement for validation (same mapping)")
     add_identify_arguments(p)
     p.add_argument("--out", metavar="DIR", help="write figures and numbers (JSON + CSV) here")
@@ -86,6 +83,18 @@ def register(subparsers) -> None:
     p.add_argument("--save", metavar="MODEL.toml", help="write the identified friction model as a library model "
                    "that a scenario simulates with [friction] from = \"MODEL.toml\"")
     p.set_defaults(func=run)
+
+
+def _add_row_arguments(p) -> None:
+    """The options of the regression rows: filter, decimation, trimming, and the force's hold."""
+    p.add_argument("--cutoff", type=float, default=50.0, help="Butterworth cut-off, Hz (default 50)")
+    p.add_argument("--order", type=int, default=4, help="Butterworth order (default 4)")
+    p.add_argument("--decimation", type=int, default=20, help="decimation factor of the rows (default 20)")
+    p.add_argument("--trim", type=int, default=None, help="samples trimmed at each end (default 10·fs/cutoff)")
+    p.add_argument("--hold", choices=["auto", "zoh", "none"], default=None,
+                   help="how the force acts between samples: zoh (a drive's command held over each sample: aligned "
+                        "by half a sample), none (the force at the sample instants); default auto: the preset's "
+                        "(emps: none), else zoh for a uniformly sampled log")
 
 
 def _clean(obj):
@@ -106,6 +115,8 @@ def run(args) -> int:
     """``frictionlab identify``: load the measurement, fit by ``--method``, report (see :func:`_report`);
     a servo preset (``--preset xl330``) fits a smart servo's logs (:mod:`frictionlab.servo`)."""
     if args.preset in SERVO_PRESETS:
+        if args.hold is not None:
+            raise ConfigError(f"--hold applies to .mat/.csv measurements, not --preset {args.preset} logs")
         from ..servo.cli import run_identify
 
         return run_identify(args)
@@ -114,7 +125,8 @@ def run(args) -> int:
     meas = load_measurement(args.data, preset=args.preset, mapping=mapping)
     _check_method_options(args)
     val = load_measurement(args.validate, preset=args.preset, mapping=mapping) if args.validate else None
-    opts = IdimOptions(cutoff_hz=args.cutoff, order=args.order, decimation=args.decimation, trim=args.trim)
+    opts = IdimOptions(cutoff_hz=args.cutoff, order=args.order, decimation=args.decimation, trim=args.trim,
+                       hold=args.hold or "auto")
     if not 0 < opts.cutoff_hz < meas.fs / 2:
         raise ConfigError(f"--cutoff must be in (0, {meas.fs / 2:g}) Hz for {meas.source}, got {opts.cutoff_hz!r}")
     if args.method == "presliding":
@@ -149,6 +161,8 @@ def _check_method_options(args) -> None:
                 raise ConfigError(f"{opt} applies to --method presliding, not --method {args.method}")
     if args.method == "presliding" and args.validate:
         raise ConfigError("--validate is not available with --method presliding")
+    if args.method == "presliding" and args.hold is not None:
+        raise ConfigError("--hold applies to the sliding methods (idim-ls, stribeck, lugre), not --method presliding")
 
 
 def _idim_rows(args, meas, opts):
@@ -387,6 +401,11 @@ def _print_human(s: dict) -> None:
         cis = f"  95 % CI [{ci[0]:.5g}, {ci[1]:.5g}]" if ci and None not in ci else ""
         print(f"  {n:8s} = {v:12.6g} ± {sd_s} {units.get(n, '')}{rel}{cis}")
     print(f"  relative error {_g(s['relative_error_percent'])} %, condition number {_g(s['condition_number'])}")
+    src = s if "hold" in s else s.get("idim", {})
+    if src.get("hold"):
+        print(f"  hold {src['hold']} ({src.get('hold_reason', '')}): " + (
+            "the force is held over each sample, aligned by half a sample" if src["hold"] == "zoh"
+            else "the force is taken at the sample instants"))
     if s.get("method") == "presliding":
         w = s.get("windows")
         print(f"  {s['n_points']} samples" + (f" in {s['n_windows']} windows within {w['distance_m']:.3g} m of the "

@@ -30,6 +30,21 @@ PRESETS: dict[str, dict[str, str]] = {
     "emps": {"t": "t", "q": "qm", "force": "gtau*vir"},
 }
 
+#: how the force of a preset's data set acts between the samples (``Measurement.hold``; the
+#: identification's ``hold="auto"`` follows it): EMPS keeps ``none`` — its published IDIM-LS
+#: reference is computed without a hold, and its own data do not establish the half-sample lag
+#: (docs/guide/identify.md, "Sampled-data identification")
+PRESET_HOLD: dict[str, str] = {"emps": "none"}
+
+#: the hold of a force between samples: ``zoh`` (a drive's command u_k, held over [t_k, t_k+1)),
+#: ``none`` (the force at the sample instants, e.g. a load cell sampled)
+HOLDS = ("zoh", "none")
+
+#: largest relative deviation of an interval from the median for a log to be on a sample clock
+#: (the ``hold="auto"`` test; time stamps of a logger with more jitter than this are not the hold
+#: instants of a drive)
+CLOCK_TOL = 1e-3
+
 #: mapping used when neither a preset nor an explicit mapping is given
 DEFAULT_MAPPING: dict[str, str] = {"t": "t", "q": "q", "force": "force"}
 
@@ -60,6 +75,11 @@ class Measurement:
         file's own units — e.g. ``qg``, ``vir``, ``kp``, ``kv`` of the EMPS files.
     mapping : dict of str to str
         The expressions that produced ``t``, ``q`` and ``force``.
+    hold : {"zoh", "none"} or None
+        How the force acts between the samples when it is known: ``zoh`` — u_k is held over
+        [t_k, t_k+1) (a digital drive's command), ``none`` — the samples are the force at t_k
+        (a sampled force sensor); None (default): unknown, the identification decides
+        (:func:`~frictionlab.identify.idim.resolve_hold`).
     """
 
     t: np.ndarray
@@ -68,9 +88,19 @@ class Measurement:
     source: str = "<memory>"
     signals: dict = field(default_factory=dict)
     mapping: dict = field(default_factory=dict)
+    hold: str | None = None
 
     def __post_init__(self):
         validate_signals(self.source, {"t": self.t, "q": self.q, "force": self.force})
+        if self.hold is not None and self.hold not in HOLDS:
+            raise DataError(f"{self.source}: hold must be one of {', '.join(HOLDS)} or None, got {self.hold!r}")
+
+    @property
+    def on_sample_clock(self) -> bool:
+        """True when every sampling interval is within :data:`CLOCK_TOL` of the median one."""
+        d = np.diff(self.t)
+        h = float(np.median(d))
+        return bool(np.max(np.abs(d - h)) <= CLOCK_TOL * h)
 
     @property
     def dt(self) -> float:
@@ -325,4 +355,5 @@ def load_measurement(path, preset: str | None = None, mapping: dict | None = Non
     sig = {k: evaluate(m[k], variables, src) for k in REQUIRED}
     validate_signals(src, sig)
     signals = {k: v for k, v in variables.items() if v is not None}
-    return Measurement(sig["t"], sig["q"], sig["force"], source=path.name, signals=signals, mapping=m)
+    return Measurement(sig["t"], sig["q"], sig["force"], source=path.name, signals=signals, mapping=m,
+                       hold=PRESET_HOLD.get(preset))

@@ -5,7 +5,9 @@ Pipeline (Gautier; Janot, Gautier & Brunot 2019 for the EMPS benchmark):
 1. zero-phase Butterworth low-pass of the sampled position q (order, cut-off);
 2. q̇, q̈ by central differences of the filtered position;
 3. trimming of ``trim`` samples at both ends (filter transients, one-sided differences);
-4. regressor X = [q̈, S(q̇)] of the chosen model and dependent variable y = τ;
+4. regressor X = [q̈, S(q̇)] of the chosen model and dependent variable y = τ — with a
+   zero-order-hold log (``hold="zoh"``) τ̄_k = (τ_k−1 + τ_k)/2, the held force aligned by half a
+   sample with the central-difference estimates at t_k (:func:`hold_aligned`);
 5. parallel decimation of y and of every column of X with the same anti-alias filter;
 6. ordinary least squares θ = argmin ||y − Xθ||, with
 
@@ -20,7 +22,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ..errors import DataError, ParameterError, check_positive, short
-from .data import Measurement
+from .data import HOLDS, Measurement
 from .regressors import Regressor, UNITS, parse_model
 from .signals import central_derivatives, decimate_rows, lowpass_zero_phase
 from .stribeck import IdentifiabilityWarning
@@ -49,12 +51,18 @@ class IdimOptions:
     trim : int or None
         Samples dropped at each end before decimation; ``None`` = 10 periods of the
         cut-off, round(10·fs/cutoff_hz).
+    hold : {"auto", "zoh", "none"}
+        How the force acts between the samples: ``zoh`` — held over [t_k, t_k+1) (a drive's
+        command), the force aligned by half a sample (:func:`hold_aligned`); ``none`` — the force
+        at t_k; ``auto`` (default) — the measurement's declared hold (a preset's), else ``zoh``
+        when the log is on a sample clock, else ``none`` (:func:`resolve_hold`).
     """
 
     cutoff_hz: float = 50.0
     order: int = 4
     decimation: int = 20
     trim: int | None = None
+    hold: str = "auto"
 
     def __post_init__(self):
         check_positive("cutoff_hz", self.cutoff_hz)
@@ -67,6 +75,8 @@ class IdimOptions:
             raise ParameterError(f"decimation must be a positive integer, got {self.decimation!r}")
         if self.trim is not None and (int(self.trim) != self.trim or self.trim < 0):
             raise ParameterError(f"trim must be a non-negative integer, got {self.trim!r}")
+        if self.hold not in ("auto", *HOLDS):
+            raise ParameterError(f"hold must be one of auto, {', '.join(HOLDS)}, got {short(self.hold)}")
 
     def trim_samples(self, fs: float) -> int:
         """Number of samples trimmed at each end for sampling frequency ``fs`` (Hz)."""
@@ -96,9 +106,38 @@ class Rows:
     ddq: np.ndarray
 
 
+def resolve_hold(meas: Measurement, hold: str = "auto") -> tuple[str, str]:
+    """(``"zoh"`` or ``"none"``, why) for ``hold`` on ``meas``: an explicit choice stands; ``auto``
+    takes the measurement's declared hold (``Measurement.hold``, set by a preset), else ``zoh``
+    for a log on a sample clock (every interval within 0.1 % of the median: the time stamps are
+    the instants a drive updates its held command), else ``none``."""
+    if hold in HOLDS:
+        return hold, "as asked"
+    if meas.hold is not None:
+        return meas.hold, "auto: declared by the measurement"
+    if meas.on_sample_clock:
+        return "zoh", "auto: uniformly sampled log"
+    return "none", "auto: time stamps jitter more than 0.1 % of the interval"
+
+
+def hold_aligned(force) -> np.ndarray:
+    """The held force aligned with estimates at the sample instants: τ̄_k = (τ_k−1 + τ_k)/2, N
+    (τ̄_0 = τ_0).
+
+    With u_k held over [t_k, t_k+1), the central second difference of the position of a mass is
+    x_k+1 − 2x_k + x_k−1 = T²(u_k−1 + u_k)/(2m) exactly: the half-sample average is the force that
+    the acceleration estimated at t_k sees (docs/guide/identify.md, "Sampled-data identification").
+    """
+    f = np.asarray(force, dtype=float)
+    out = f.copy()
+    out[1:] = 0.5 * (f[1:] + f[:-1])
+    return out
+
+
 def build_rows(meas: Measurement, regressor: Regressor, options: IdimOptions = IdimOptions()) -> Rows:
     """Build the IDIM regression rows of ``meas`` (see the module docstring, steps 1–5)."""
     fs = meas.fs
+    force = hold_aligned(meas.force) if resolve_hold(meas, options.hold)[0] == "zoh" else meas.force
     qf = lowpass_zero_phase(meas.q, fs, options.cutoff_hz, options.order)
     dq, ddq = central_derivatives(qf, meas.dt)
     k = options.trim_samples(fs)
@@ -107,7 +146,7 @@ def build_rows(meas: Measurement, regressor: Regressor, options: IdimOptions = I
         raise DataError(f"{meas.source}: {n} samples are too few for trim={k} and decimation={options.decimation}")
     sl = slice(k, n - k)
     X = regressor.matrix(ddq[sl], dq[sl], qf[sl])
-    stack = np.column_stack([X, meas.force[sl], dq[sl], ddq[sl], meas.t[sl]])
+    stack = np.column_stack([X, force[sl], dq[sl], ddq[sl], meas.t[sl]])
     if options.decimation > 1:
         t_dec = meas.t[sl][:: options.decimation]
         stack = decimate_rows(stack[:, :-1], options.decimation)
@@ -168,6 +207,10 @@ class IdimResult:
     n_rows : int
     options : IdimOptions
     source : str
+    hold : str
+        The hold the rows assumed (``zoh`` or ``none``, :func:`resolve_hold`).
+    hold_reason : str
+        Why (an explicit choice, a data set's declaration, the sample clock).
     """
 
     model: str
@@ -180,6 +223,8 @@ class IdimResult:
     n_rows: int
     options: IdimOptions
     source: str = ""
+    hold: str = "none"
+    hold_reason: str = ""
 
     @property
     def regressor(self) -> Regressor:
@@ -220,6 +265,8 @@ class IdimResult:
             "relative_error_percent": self.relative_error_percent,
             "condition_number": self.condition_number,
             "n_rows": self.n_rows,
+            "hold": self.hold,
+            "hold_reason": self.hold_reason,
             "options": asdict(self.options),
         }
 
@@ -260,8 +307,9 @@ def idim_ls(meas: Measurement, model: str = "coulomb-viscous-offset", options: I
     rows = build_rows(meas, reg, options)
     ls = least_squares_stats(rows.X, rows.y)
     _warn_wide_intervals(reg.names, ls.theta, ls.std, int(rows.y.size) - len(reg.names))
+    hold, why = resolve_hold(meas, options.hold)
     return IdimResult(reg.model, reg.names, ls.theta, ls.std, ls.cov, ls.relative_error_percent,
-                      ls.condition_number, int(rows.y.size), options, meas.source)
+                      ls.condition_number, int(rows.y.size), options, meas.source, hold, why)
 
 
 def ci95(theta, std, dof: int) -> np.ndarray:
