@@ -33,6 +33,8 @@ MEANINGS = {
     "meta.description": ("", "one line, shown by `frictionlab scenarios`"),
     "meta.figure": ("", "the chapter figures the scenario redraws"),
     "plant.m": ("kg", "mass of m ẍ + F = u"),
+    "plant.from": ("", "an axis file written by `frictionlab identify --save`: its mass, [friction] and offset (as "
+                       "[disturbance] kind = \"constant\", d = −offset); keys beside `from` override the file's"),
     "trajectory.kind": ("", "desired trajectory x_d(t): sine, constant (set point), multisine, ramp, chirp, file "
                             "(measured positions)"),
     "trajectory.offset": ("m", "constant part of x_d (the set point of `constant`)"),
@@ -217,7 +219,8 @@ def _friction_reference() -> list[str]:
     out = ["## [friction]", "",
            "`model` (default `\"lugre\"`) is one of the models below, or `\"path/to/file.py:Class\"` "
            "(a `frictionlab.FrictionModel`); `from = \"model.toml\"` reads the `[friction]` table of a file "
-           "written by `frictionlab identify --save` (keys beside `from` override it). The other keys depend "
+           "written by `frictionlab identify --save` (keys beside `from` override it; the file's mass and offset "
+           "are left out, with a warning — `[plant] from` brings the whole axis). The other keys depend "
            "on the model (generated from each model's definition, as `frictionlab models --json`); a "
            "dynamic model's states are also `[initial]` keys.", ""]
     for name, model in MODELS.items():

@@ -2,7 +2,7 @@
 
     frictionlab identify DATA [--preset emps] [--model coulomb-viscous-offset|asymmetric|lip:sgn,v,...]
                          [--method idim-ls|stribeck|lugre|presliding] [--validate DATA2] [--out DIR] [--json]
-                         [--hold auto|zoh|none] [--save MODEL.toml]
+                         [--hold auto|zoh|none] [--save AXIS.toml]
     frictionlab identify LOG.json [LOG …] --preset xl330 [--model m1..m6] [--validate LOG …] [--save servo.toml]
                          (smart-servo logs: :mod:`frictionlab.servo.cli`)
     frictionlab identify DATA --method presliding [--kind hysteresis|response] [--mass KG]
@@ -24,7 +24,7 @@ from .data import load_measurement
 from .idim import IdimOptions, build_rows, idim_ls, relative_error_percent
 from .lugre_fit import simulate_force
 from .report import write_figures, write_numbers, write_presliding_figure
-from .save import save_model
+from .save import assumed_parameters, save_model
 from .validate import LOOP_TOLERANCE_PERCENT, check_cascade_loop, simulate_cascade_loop, validate_inverse
 from ..servo.options import SERVO_PRESETS, add_identify_arguments, single_file_args
 from ..system.evaluate import build_definition
@@ -80,8 +80,8 @@ def register(subparsers) -> None:
     add_identify_arguments(p)
     p.add_argument("--out", metavar="DIR", help="write figures and numbers (JSON + CSV) here")
     p.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
-    p.add_argument("--save", metavar="MODEL.toml", help="write the identified friction model as a library model "
-                   "that a scenario simulates with [friction] from = \"MODEL.toml\"")
+    p.add_argument("--save", metavar="AXIS.toml", help="write the identified axis (mass, friction model, offset; "
+                   "each value fitted or assumed) that a scenario simulates with [plant] from = \"AXIS.toml\"")
     p.set_defaults(func=run)
 
 
@@ -250,7 +250,13 @@ def _report(args, summary: dict, caught: list, source: str, figure=None) -> int:
     else:
         _print_human(summary)
         if saved is not None:
-            print(f"  saved the friction model to {saved} (use: [friction] from = \"{saved.name}\")")
+            print(f"  saved the axis to {saved} (a scenario simulates it with [plant] from = \"{saved.name}\"; "
+                  f"[friction] from = \"{saved.name}\" takes the friction alone)")
+            held = assumed_parameters(summary)
+            if held:
+                print("  assumed, not fitted: " + "; ".join(
+                    f"{k} = {_g(v, '.6g') if isinstance(v, float) else v}{' ' + u if u else ''} ({why})"
+                    for k, v, u, why in held))
     return 0
 
 

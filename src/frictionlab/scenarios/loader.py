@@ -8,6 +8,7 @@ from __future__ import annotations
 import copy
 import math
 import tomllib
+import warnings
 from collections import OrderedDict
 from dataclasses import dataclass, field
 from importlib import resources
@@ -226,22 +227,135 @@ class Setup:
     dist: tuple = (0, np.zeros(1))
 
 
+class PartialModelWarning(UserWarning):
+    """``[friction] from`` reads the friction of a file that also holds the mass or the offset."""
+
+
+#: the model files whose left-out parts ``[friction] from`` has named (once per file and process)
+_WARNED: set = set()
+
+
+def _model_file(key: str, src, root) -> tuple[dict, str]:
+    """(the parsed TOML, its path) of the ``from`` file of ``key`` (relative to the scenario's folder
+    when it is there, else to the working directory)."""
+    if not isinstance(src, str) or not src:
+        raise ConfigError(f"{key} must be a path string, got {short(src)}")
+    path = Path(src)
+    if not path.is_absolute() and root is not None and (root / path).is_file():
+        path = root / path
+    try:
+        return load_toml(path, f"{key} = {src!r}: model file"), str(path)
+    except ConfigError as exc:                  # invalid TOML names the path only: name the key too
+        if str(exc).startswith(key):
+            raise
+        raise ConfigError(f"{key} = {src!r}: {exc}") from None
+
+
 def _friction_section(d: dict, root) -> Section:
-    """[friction], with ``from = "model.toml"`` merged in (keys beside ``from`` override the file's)."""
+    """[friction], with ``from = "model.toml"`` merged in (keys beside ``from`` override the file's).
+
+    A file that also holds the axis's mass or offset (``identify --save``) warns once
+    (:class:`PartialModelWarning`) that they are left out: ``[plant] from`` takes them too."""
     fr = dict(d.get("friction") or {})
     src = fr.pop("from", None)
     if src is not None:
-        if not isinstance(src, str):
-            raise ConfigError(f"friction.from must be a path string, got {src!r}")
-        path = Path(src)
-        if not path.is_absolute() and root is not None and (root / path).is_file():
-            path = root / path
-        saved = load_toml(path, f"friction.from = {src!r}: model file")
+        saved, path = _model_file("friction.from", src, root)
         table = saved.get("friction")
         if not isinstance(table, dict) or "model" not in table:
             raise ConfigError(f"friction.from = {src!r}: the file has no [friction] table with a model")
         fr = {**table, **fr}
+        left = _left_out(saved, given_mass="m" in (d.get("plant") or {}), given_d=bool(d.get("disturbance")))
+        if left and path not in _WARNED:
+            _WARNED.add(path)
+            warnings.warn(f"friction.from = {src!r} takes the friction only: the file's {' and '.join(left)} "
+                          f"{'are' if len(left) > 1 else 'is'} left out ([plant] from = {src!r} brings the whole "
+                          "axis)", PartialModelWarning, stacklevel=4)
     return Section("friction", fr)
+
+
+def _left_out(saved: dict, given_mass: bool = False, given_d: bool = False) -> list[str]:
+    """The parts of an ``identify --save`` file beside its friction that the scenario does not give
+    itself: its mass (unless ``given_mass``) and its offset (unless ``given_d``)."""
+    ident = saved.get("identified") if isinstance(saved.get("identified"), dict) else {}
+    plant = saved.get("plant") if isinstance(saved.get("plant"), dict) else {}
+    dist = saved.get("disturbance") if isinstance(saved.get("disturbance"), dict) else {}
+    out = []
+    m = plant.get("m", ident.get("M"))
+    if isinstance(m, (int, float)) and not given_mass:
+        out.append(f"mass m = {m:.6g} kg")
+    off = -dist["amplitude"] if isinstance(dist.get("amplitude"), (int, float)) else ident.get("offset")
+    if isinstance(off, (int, float)) and not given_d:
+        out.append(f"offset {off:.6g} N")
+    return out
+
+
+#: the sections of the scenario that ``[plant] from`` fills from the axis file
+AXIS_PARTS = ("plant", "friction", "disturbance")
+#: every section an axis file may hold (``[parameters]``, ``[identified]``: provenance, not read)
+AXIS_FILE_SECTIONS = (*AXIS_PARTS, "parameters", "identified")
+
+
+def _with_axis(d: dict, root) -> dict:
+    """The scenario's sections with ``[plant] from = "axis.toml"`` (an ``identify --save`` file)
+    merged in: its mass, friction and offset (``[disturbance] kind = "constant"``, d = −offset).
+    Keys beside ``from`` in [plant] override the file's; so does a scenario [friction] of the same
+    model (another model replaces the file's), and a [disturbance] of the same kind.  Every problem
+    of the file is one ConfigError line naming ``plant.from``."""
+    plant = d.get("plant")
+    src = Section("plant", plant).string("from", None)    # read through the Section: the key reference records it
+    if src is None:
+        return d
+    saved, _ = _model_file("plant.from", src, root)
+    key = f"plant.from = {src!r}"
+    for sec in saved:
+        if sec not in AXIS_FILE_SECTIONS:
+            raise ConfigError(f"{key}: unknown section [{sec}] in the axis file (it holds "
+                              f"{', '.join(AXIS_FILE_SECTIONS)})")
+        if not isinstance(saved[sec], dict):
+            raise ConfigError(f"{key}: [{sec}] of the axis file must be a table, got {short(saved[sec])}")
+    file_plant, file_fr, file_d = (dict(saved.get(s) or {}) for s in AXIS_PARTS)
+    for k in file_plant:
+        if k != "m":
+            raise ConfigError(f"{key}: unknown key plant.{k} in the axis file (it holds plant.m)")
+    if "m" not in file_plant:
+        raise ConfigError(f"{key}: the file has no [plant] m (a friction model alone: use [friction] from)")
+    if "model" not in file_fr:
+        raise ConfigError(f"{key}: the file has no [friction] table with a model")
+    for sec, table in (("plant", file_plant), ("friction", file_fr), ("disturbance", file_d)):
+        _check_axis_part(key, sec, table)
+    out = dict(d)
+    out["plant"] = {**file_plant, **{k: v for k, v in plant.items() if k != "from"}}
+    fr = dict(d.get("friction") or {})
+    if "from" in fr:
+        raise ConfigError(f"{key} and friction.from = {fr['from']!r}: give one (plant.from brings the friction too)")
+    out["friction"] = fr if fr.get("model", file_fr["model"]) != file_fr["model"] else {**file_fr, **fr}
+    ds = dict(d.get("disturbance") or {})
+    if file_d and ds and ds.get("kind", "none") != file_d.get("kind"):
+        raise ConfigError(f"{key} brings the identified offset as [disturbance] kind = {file_d.get('kind')!r}; the "
+                          f"scenario's own [disturbance] kind = {ds.get('kind', 'none')!r} cannot be combined with it")
+    if file_d or ds:
+        out["disturbance"] = {**file_d, **ds}
+    return out
+
+
+def _check_axis_part(key: str, sec: str, table: dict) -> None:
+    """ConfigError naming ``key`` for a bad value in the axis file's [plant], [friction] or
+    [disturbance] (validated as the scenario will)."""
+    try:
+        if sec == "plant":
+            s = Section("plant", table)
+            next(k for k in schema.PLANT if k.name == "m").read(s)
+        elif sec == "friction":
+            s = Section("friction", table)
+            guarded(s, "friction.model", lambda: _friction(s, None))
+        elif table:
+            s = Section("disturbance", table)
+            from_section(s, 1.0)
+        else:
+            return
+        s.done()
+    except ConfigError as exc:
+        raise ConfigError(f"{key}: in the axis file, {exc}") from None
 
 
 def _friction(sec: Section, root):
@@ -325,6 +439,7 @@ def _compile(sc: Scenario, controller) -> Setup:
     for sec in d:
         if sec not in SECTIONS:
             raise ConfigError(f"unknown section [{sec}] (sections: {', '.join(SECTIONS)})")
+    d = _with_axis(d, sc.root)
     check_structure(d)  # a 10⁶-centre RBF grid is refused before anything is built
     meta = Section("meta", d.get("meta"))
     for k in schema.META:

@@ -95,6 +95,8 @@ META = (
 )
 PLANT = (
     _k("m", "number", 1.0, "kg", "mass of m ẍ + F = u", positive=True),
+    _k("from", "string", None, doc="an axis file of `frictionlab identify --save`: its mass, [friction] and offset "
+       "(a constant [disturbance], d = −offset); keys beside it override the file's"),
 )
 _TONES = ("sine", "multisine", "chirp")
 TRAJECTORY = (
