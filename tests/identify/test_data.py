@@ -105,3 +105,19 @@ def test_unknown_preset_key_and_bad_expression():
         load_measurement("x.mat", mapping={"pos": "q"})
     with pytest.raises(DataError, match="cannot parse factor"):
         evaluate("a+b", {"a": np.ones(3)})
+
+
+@pytest.mark.parametrize("method", ["idim-ls", "stribeck", "lugre"])
+def test_a_log_whose_time_span_is_tiny_is_one_line_naming_the_file(tmp_path, capsys, method):
+    """Issue 30, family 2: samples 1 ps apart (a time column in the wrong unit) made the 50 Hz
+    low-pass singular and identify ended in numpy's LinAlgError traceback."""
+    from frictionlab.cli import main
+
+    t = np.arange(5000) * 1e-12
+    p = tmp_path / "ps.csv"
+    q, f = 1e-3 * np.sin(2 * np.pi * t / t[-1]), np.cos(2 * np.pi * t / t[-1])
+    p.write_text("t,q,force\n" + "".join(f"{a!r},{b!r},{c!r}\n" for a, b, c in zip(*map(np.ndarray.tolist, (t, q, f)))))
+    assert main(["identify", str(p), "--method", method]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "Traceback" not in err, err
+    assert "ps.csv" in err and "samples 1e-12 s apart" in err and "in seconds" in err, err

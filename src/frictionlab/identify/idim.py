@@ -138,7 +138,10 @@ def build_rows(meas: Measurement, regressor: Regressor, options: IdimOptions = I
     """Build the IDIM regression rows of ``meas`` (see the module docstring, steps 1–5)."""
     fs = meas.fs
     force = hold_aligned(meas.force) if resolve_hold(meas, options.hold)[0] == "zoh" else meas.force
-    qf = lowpass_zero_phase(meas.q, fs, options.cutoff_hz, options.order)
+    try:
+        qf = lowpass_zero_phase(meas.q, fs, options.cutoff_hz, options.order)
+    except ParameterError as exc:
+        raise DataError(f"{meas.source}: {exc}") from None
     dq, ddq = central_derivatives(qf, meas.dt)
     k = options.trim_samples(fs)
     n = len(meas)

@@ -29,8 +29,19 @@ def lowpass_zero_phase(x, fs: float, cutoff_hz: float, order: int = 4) -> np.nda
         raise ParameterError(f"cutoff_hz must be in (0, fs/2 = {fs / 2:g}) Hz, got {cutoff_hz!r}")
     if int(order) != order or order < 1:
         raise ParameterError(f"filter order must be a positive integer, got {order!r}")
-    sos = butter(int(order), cutoff_hz, fs=fs, output="sos")
-    return sosfiltfilt(sos, np.asarray(x, dtype=float), axis=0)
+    span = f"{np.asarray(x).shape[0] / fs:.3g} s"
+    try:
+        sos = butter(int(order), cutoff_hz, fs=fs, output="sos")
+        out = sosfiltfilt(sos, np.asarray(x, dtype=float), axis=0)
+    except (np.linalg.LinAlgError, ValueError) as exc:
+        out, why = None, f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"[:100]
+    else:
+        why = "its output is not finite"
+    if out is None or not np.all(np.isfinite(out)):
+        raise ParameterError(f"the {cutoff_hz:g} Hz low-pass cannot be applied to samples {1.0 / fs:.3g} s apart "
+                             f"(a log of {span}; cut-off {2.0 * cutoff_hz / fs:.3g} of the Nyquist frequency; {why}): "
+                             f"is the time column in seconds? otherwise choose cutoff_hz nearer fs/2 = {fs / 2:.3g} Hz")
+    return out
 
 
 def central_derivatives(q, dt: float) -> tuple[np.ndarray, np.ndarray]:
