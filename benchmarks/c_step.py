@@ -82,7 +82,7 @@ def measure(name, extra, disc, samples, repeat, cc, work: Path) -> tuple[float, 
     ov["simulation.t_end"] = samples * ov["simulation.Ts"]
     sc = fl.scenario(name, **ov)
     setup = compile_scenario(sc)
-    exp = generate_c(setup)
+    exp = generate_c(setup, reference="compiled")
     res = fl.simulate(sc)
     d = work / f"{name.replace('/', '_')}_{disc}"
     exp.write(d)

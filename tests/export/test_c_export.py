@@ -1,9 +1,12 @@
 """C export of the digital controller: compiled warning-free, it replays the sampled loop's
-recorded measurements and reproduces every recorded u_cmd within 1e-9 relative.
+recorded measurements and reproduces every recorded u_cmd within 1e-9 relative — with the
+trajectory compiled in (``reference="compiled"``: fl_step(s, t, x_meas, v_est)) and with the
+reference from the caller (``"input"``: fl_step(s, x_meas, v_est, x_d, v_d, a_d), fed the run's
+x_d, v_d, a_d); fl_step returns the applied command (after the drive's limiter).
 
 The reference is what ``frictionlab run SCENARIO --out DIR`` writes (the CSV of the result's
 DataFrame, every sample recorded with simulation.dt_out = Ts); the C is compiled with
-``cc -std=c99 -Wall -Wextra -Werror -O2 … -lm``.
+``cc -std=c99 -Wall -Wextra -Werror -O2 … -lm``.  Single precision: tests/export/test_c_float.py.
 """
 import re
 
@@ -50,18 +53,22 @@ def _overrides(extra, disc):
     return ov
 
 
-def _replay_error(name, ov, tmp_path):
-    """(max relative error, run result) of the exported C against a simulated run."""
+def _replay_error(name, ov, tmp_path, reference="compiled", applied=False):
+    """(max relative error, run result) of the exported C against a simulated run (``applied``:
+    and what fl_step returned, N)."""
     sc = fl.scenario(name, **ov)
     res = fl.simulate(sc)
     tmp_path.mkdir(parents=True, exist_ok=True)
     csv = tmp_path / "run.csv"
     res.to_dataframe().to_csv(csv, index=False)          # what `frictionlab run --out` writes
     d = tmp_path / "c"
-    export_c(sc, d)
-    t, x, v, u = read_run_csv(csv, ov["simulation.Ts"])
-    u_c = replay(compile_replay(d), t, x, v)
-    return float(np.max(relative_error(u_c, u))), res
+    export_c(sc, d, reference=reference)
+    t, x, v, u, xd, vd, ad = read_run_csv(csv, ov["simulation.Ts"], reference=True)
+    prog = compile_replay(d)
+    u_c, u_lim = replay(prog, t, x, v, applied=True) if reference == "compiled" else \
+        replay(prog, x, v, xd, vd, ad, applied=True)
+    err = float(np.max(relative_error(u_c, u)))
+    return (err, res, u_lim) if applied else (err, res)
 
 
 def test_every_builtin_controller_has_a_case():
@@ -78,6 +85,24 @@ def test_replay_reproduces_u_cmd(ctype, disc, tmp_path):
     assert err <= TOL, f"{name} {disc}: max relative error {err:.3g}"
 
 
+@pytest.mark.parametrize("ctype", sorted(CASES))
+def test_replay_with_the_reference_as_input_reproduces_u_cmd(ctype, tmp_path):
+    """--reference input: the run's x_d, v_d, a_d fed as fl_step's arguments give the same
+    commands as the simulation (which evaluated the trajectory itself), to the same 1e-9."""
+    name, extra = CASES[ctype]
+    err, res = _replay_error(name, _overrides(extra, "implicit"), tmp_path, reference="input")
+    assert np.max(np.abs(res["u_cmd"])) > 1.0
+    assert err <= TOL, f"{name} input: max relative error {err:.3g}"
+
+
+@pytest.mark.parametrize("disc", ["euler", "exact", "set-valued"])
+def test_replay_input_reference_other_discretizations(disc, tmp_path):
+    for ctype in ("lip", "lugre-3", "dob"):
+        name, extra = CASES[ctype]
+        err, _ = _replay_error(name, _overrides(extra, disc), tmp_path / ctype, reference="input")
+        assert err <= TOL, f"{name} {disc} input: {err:.3g}"
+
+
 @pytest.mark.parametrize("name", ["paper/lip-1", "paper/lip-2", "paper/lip-4", "paper/nn-lip-wide",
                                   "paper/lugre-2-printed"])
 def test_replay_other_chapter_variants(name, tmp_path):
@@ -92,10 +117,14 @@ def test_replay_through_the_drive_limiter_and_a_real_sensor_chain(tmp_path):
     ov = _overrides({"sensor.resolution": 1e-6, "sensor.velocity": "difference", "actuator.u_max": 20.0,
                      "actuator.rate_max": 2e4, "actuator.delay_samples": 1, "simulation.t_end": 0.3}, "implicit")
     for name in ("baseline/pid", "baseline/dob"):
-        err, res = _replay_error(name, ov, tmp_path / name.replace("/", "_"))
-        limited = np.abs(res["u_cmd"][:-1] - res["u"][1:]) > 1e-9      # u_k+1 = u_lim,k (one-sample delay)
-        assert limited.mean() > 0.05          # the limiter acts on a good part of the run
-        assert err <= TOL
+        for ref in ("compiled", "input"):
+            err, res, u_lim = _replay_error(name, ov, tmp_path / name.replace("/", "_") / ref, ref, applied=True)
+            limited = np.abs(res["u_cmd"][:-1] - res["u"][1:]) > 1e-9      # u_k+1 = u_lim,k (one-sample delay)
+            assert limited.mean() > 0.05          # the limiter acts on a good part of the run
+            assert err <= TOL
+            # fl_step returns the applied command: the plant's u one sample later, bit for bit
+            assert np.array_equal(u_lim[:-1], res["u"][1:])
+            assert np.all(np.abs(u_lim) <= 20.0) and np.all(np.abs(np.diff(u_lim)) <= 2e4 * 1e-4 * (1 + 1e-12))
 
 
 def test_cli_run_then_export_check_lip3(tmp_path, capsys):
@@ -103,14 +132,17 @@ def test_cli_run_then_export_check_lip3(tmp_path, capsys):
     sets = ["--set", "simulation.loop=sampled", "--set", "simulation.t_end=0.2", "--set", "simulation.dt_out=1e-4"]
     assert main(["run", "paper/lip-3", *sets, "--out", str(tmp_path / "run")]) == 0
     csv = tmp_path / "run" / "paper_lip-3.csv"
-    assert main(["export", "c", "paper/lip-3", "--set", "simulation.loop=sampled", "--out", str(tmp_path / "d"),
-                 "--check", str(csv)]) == 0
-    out = capsys.readouterr().out
-    assert "replayed 2001 samples" in out
-    rel = float(out.rsplit("=", 1)[1])
-    assert rel <= TOL
-    for f in ("fl_controller.h", "fl_controller.c", "fl_replay.c"):
-        assert (tmp_path / "d" / f).is_file()
+    for ref in ("input", "compiled"):      # input: the default; reads the CSV's xd, vd, ad
+        d = tmp_path / ref
+        assert main(["export", "c", "paper/lip-3", "--set", "simulation.loop=sampled", "--out", str(d),
+                     "--check", str(csv)] + (["--reference", ref] if ref == "compiled" else [])) == 0
+        out = capsys.readouterr().out
+        assert "replayed 2001 samples" in out and f"reference {ref}" in out
+        rel = float(out.rsplit("=", 1)[1])
+        assert rel <= TOL
+        for f in ("fl_controller.h", "fl_controller.c", "fl_replay.c"):
+            assert (d / f).is_file()
+    assert "x_d" in (tmp_path / "input" / "fl_replay.c").read_text()
 
 
 def test_generated_c_names_parameters_with_units_and_uses_only_libm(tmp_path):
@@ -131,7 +163,7 @@ def test_parameter_changed_at_run_time_in_the_state(tmp_path):
     """fl_params lives in the state: a drive may retune a gain without regenerating."""
     sc = fl.scenario("baseline/pd", **{"simulation.loop": "sampled"})
     d = tmp_path / "c"
-    export_c(sc, d)
+    export_c(sc, d, reference="compiled")
     (d / "main.c").write_text('#include <stdio.h>\n#include "fl_controller.h"\nint main(void)\n{\n'
                               "    fl_state s;\n    double u1, u2;\n    fl_init(&s);\n"
                               "    u1 = fl_step(&s, 0.0, 0.1, 0.0);\n    fl_init(&s);\n    s.p.k1 *= 2.0;\n"
@@ -210,15 +242,16 @@ def test_replay_needs_every_sample(tmp_path):
 
 def test_replay_program_reads_csv_columns_and_rejects_garbage(tmp_path):
     d = tmp_path / "c"
-    export_c("baseline/pd", d, **{"simulation.loop": "sampled"})
+    export_c("baseline/pd", d, reference="compiled", **{"simulation.loop": "sampled"})
     prog = compile_replay(d)
     import subprocess
 
     r = subprocess.run([str(prog)], input="t,x_meas,v_est\n0,0.1,0\n\n# note\n1e-4, 0.1, 0.0\n",
                        capture_output=True, text=True)
     assert r.returncode == 0
-    u = [float(s) for s in r.stdout.split()]
+    rows = [[float(s) for s in ln.split()] for ln in r.stdout.splitlines()]
     k1, u_ff = _pd_at_start()
-    assert len(u) == 2 and u[0] == pytest.approx(-k1 * (-np.pi + 0.5) + u_ff, rel=1e-15)
+    assert len(rows) == 2 and rows[0][0] == pytest.approx(-k1 * (-np.pi + 0.5) + u_ff, rel=1e-15)
+    assert rows[0][1] == rows[0][0]        # no force limit: applied = commanded
     r = subprocess.run([str(prog)], input="0 0.1\n", capture_output=True, text=True)
     assert r.returncode == 2 and "line 1" in r.stderr

@@ -22,12 +22,13 @@ from frictionlab.export import export_c
 sampled = {"simulation.loop": "sampled", "simulation.t_end": 1.0}
 run = fl.simulate("paper/lip-3", **sampled, **{"simulation.dt_out": 1e-4})   # every sample (Ts = 1e-4 s)
 out = Path(tempfile.mkdtemp())
-files = export_c("paper/lip-3", out, **sampled)
+files = export_c("paper/lip-3", out, reference="compiled", **sampled)   # fl_step(s, t, x_meas, v_est)
 print("\n".join(str(Path(f).name) for f in files))
 print((out / "fl_controller.h").read_text()[:1200])
 
 # %%
-# Compile and replay: ``fl_replay`` reads lines ``t x_meas v_est`` and prints ``u_cmd``.
+# Compile and replay: ``fl_replay`` reads lines ``t x_meas v_est`` and prints ``u_cmd`` and the
+# applied command fl_step returns (after the drive's limiter) per line.
 cc = shutil.which("cc") or shutil.which("gcc")
 if cc is None:
     print("no C compiler on PATH: the replay is skipped")
@@ -37,7 +38,7 @@ else:
                     "-lm"], check=True)
     lines = "\n".join(f"{t:.17g} {x:.17g} {v:.17g}" for t, x, v in zip(run.t, run["x_meas"], run["v_est"]))
     u_c = np.loadtxt(subprocess.run([str(exe)], input=lines, capture_output=True, text=True, check=True)
-                     .stdout.splitlines())
+                     .stdout.splitlines())[:, 0]
     rel = np.max(np.abs(u_c - run["u_cmd"])) / np.max(np.abs(run["u_cmd"]))
     print(f"largest difference between C and the simulation: {rel:.2e} of max |u_cmd|")
 

@@ -46,21 +46,27 @@ def compile_replay(directory, cc: str | None = None, exe: str = "fl_replay") -> 
     return out
 
 
-def replay(program, t, x_meas, v_est) -> np.ndarray:
-    """u_cmd (N) of the compiled ``fl_replay`` for the samples (t s, x_meas m, v_est m/s)."""
-    t, x, v = (np.asarray(a, dtype=np.float64) for a in (t, x_meas, v_est))
-    text = "".join(f"{a!r} {b!r} {c!r}\n" for a, b, c in zip(t.tolist(), x.tolist(), v.tolist()))
+def replay(program, *columns, applied: bool = False):
+    """u_cmd (N) of the compiled ``fl_replay`` for the samples given as ``columns`` — t (s),
+    x_meas (m), v_est (m/s) for the ``compiled`` reference; x_meas, v_est, x_d (m), v_d (m/s),
+    a_d (m/s²) for ``input``.  ``applied``: also return what fl_step returned (the applied
+    command u_lim, N), as (u_cmd, u_lim)."""
+    cols = [np.asarray(a, dtype=np.float64) for a in columns]
+    text = "".join(" ".join(repr(v) for v in row) + "\n" for row in zip(*(c.tolist() for c in cols)))
     r = subprocess.run([str(program)], input=text, capture_output=True, text=True)
     if r.returncode != 0:
         raise ExportError(f"{program} failed: {r.stderr.strip()}")
-    u = np.array([float(s) for s in r.stdout.split()])
-    if u.shape != t.shape:
-        raise ExportError(f"{program} printed {u.size} values for {t.size} samples")
-    return u
+    vals = np.array([float(s) for s in r.stdout.split()])
+    n = cols[0].size
+    if vals.size != 2 * n:
+        raise ExportError(f"{program} printed {vals.size // 2} rows for {n} samples")
+    u_cmd, u_lim = vals[0::2].copy(), vals[1::2].copy()
+    return (u_cmd, u_lim) if applied else u_cmd
 
 
-def read_run_csv(path, Ts: float | None = None):
-    """(t, x_meas, v_est, u_cmd) of a CSV written by ``frictionlab run … --out DIR``.
+def read_run_csv(path, Ts: float | None = None, reference: bool = False):
+    """(t, x_meas, v_est, u_cmd) of a CSV written by ``frictionlab run … --out DIR``; with
+    ``reference``, (t, x_meas, v_est, u_cmd, xd, vd, ad) — the reference an ``input`` build takes.
 
     With ``Ts`` given, checks that every sample is recorded (t_k = k Ts): the controller's
     states evolve every sample, so a replay needs all of them (``--set simulation.dt_out=Ts``).
@@ -71,7 +77,7 @@ def read_run_csv(path, Ts: float | None = None):
         df = pd.read_csv(path)
     except (OSError, ValueError) as exc:
         raise DataError(f"{path}: cannot read ({' '.join(str(exc).split())})") from None
-    need = ("t", "x_meas", "v_est", "u_cmd")
+    need = ("t", "x_meas", "v_est", "u_cmd") + (("xd", "vd", "ad") if reference else ())
     missing = [c for c in need if c not in df.columns]
     if missing:
         raise DataError(f"{path}: no column {missing[0]!r} (a run of the sampled loop records t, x_meas, v_est, "
@@ -84,7 +90,7 @@ def read_run_csv(path, Ts: float | None = None):
             raise DataError(f"{path}: row {int(bad[0]) + 2}: column {c!r} is {short(df[c].iloc[bad[0]])}, not a finite "
                             f"number (a ragged or damaged file?)")
         cols.append(col)
-    t, x, v, u = cols
+    t = cols[0]
     if t.size < 2:
         raise DataError(f"{path}: {t.size} sample{'s' if t.size != 1 else ''}: nothing to replay (a run records "
                         "one row per sample)")
@@ -94,7 +100,7 @@ def read_run_csv(path, Ts: float | None = None):
             dt = float(t[1] - t[0])
             raise DataError(f"{path}: samples every {dt:g} s, not every Ts = {Ts:g} s: record every sample "
                             f"(--set simulation.dt_out={Ts!r})")
-    return t, x, v, u
+    return tuple(cols)
 
 
 def relative_error(u, u_ref) -> np.ndarray:

@@ -8,11 +8,17 @@ What the drive runs once per sample period T_s is what the sampled loop
     u_lim,k = clip(clip(u_cmd,k, u_lim,k−1 ± rate_max T_s), ±u_max)      the drive's limiter
     c_k+1   = c_k + update(ċ(t_k, x_m,k, v̂_k, c_k, u_lim,k))            by the discretization
 
-``fl_step(s, t, x_meas, v_est)`` does one such sample and returns u_cmd (the law's output,
-before the limiter, as the run's ``u_cmd`` channel).  The updates are those of
+Two forms of the step (``reference``): ``fl_step(s, x_meas, v_est, x_d, v_d, a_d)`` (``input``,
+for a drive: the reference of the sample comes from the caller's motion planner; the kernels'
+t_k is k T_s) and ``fl_step(s, t, x_meas, v_est)`` (``compiled``, for replay: the scenario's
+trajectory is compiled in and evaluated at t).  Both do one sample and return u_lim,k, the
+command actually applied; the law's u_cmd,k (the run's ``u_cmd`` channel) is kept in
+``s->u_cmd``.  ``real = "float"`` prints the same C in single precision (:func:`_single`).
+The updates are those of
 :mod:`frictionlab.sim.sampled`: ``implicit`` (linearly-implicit Euler on the declared stiff
 states, the Jacobian by forward differences with increments 1.4901161193847656e-08 ·
-max(|c_b|, scale_b) and LU with partial pivoting as :func:`frictionlab.sim.steppers.linalg.lu_factor`),
+max(|c_b|, scale_b) — 2**-12 · … in float — and LU with partial pivoting as
+:func:`frictionlab.sim.steppers.linalg.lu_factor`),
 ``euler``, ``exact`` (c_i += T_s φ1(a_i T_s) ċ_i, φ1(z) = (e^z − 1)/z) and ``set-valued``
 (the law of :func:`frictionlab.system.expressions.set_valued_law`, its memory G ζ, r in the state).
 
@@ -60,6 +66,11 @@ FILES = ("fl_controller.h", "fl_controller.c", "fl_replay.c")
 CFLAGS = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-O2")
 #: forward-difference increment factor of the implicit update (√eps, as sim/sampled.py)
 FD_REL = 1.4901161193847656e-08
+#: the same for single precision: √eps of float, 2**-12 (√(2**-52) would vanish in c + ε)
+FD_REL_FLOAT = 0.000244140625
+#: where fl_step's reference comes from, and the C floating type
+REFERENCES = ("input", "compiled")
+REALS = ("double", "float")
 
 
 class ExportError(ConfigError):
@@ -105,6 +116,10 @@ class CExport:
         Sample period, s.
     state_names : tuple of str
         The controller states (``fl_state.c`` order).
+    reference : str
+        ``"input"`` (fl_step takes x_d, v_d, a_d) or ``"compiled"`` (fl_step takes t).
+    real : str
+        ``"double"`` or ``"float"``.
     """
 
     scenario: str
@@ -114,6 +129,8 @@ class CExport:
     discretization: str
     Ts: float
     state_names: tuple
+    reference: str = "compiled"
+    real: str = "double"
 
     def write(self, out) -> list:
         """Write the three files into directory ``out`` (created); returns their paths."""
@@ -166,9 +183,11 @@ _KERNEL_ARGS = ("s", "c", "t", "x_meas", "v_est", "u_lim", "dy", "out")
 
 
 def _kernel_c(f: Function, cname: str, p_where: dict, w_where: dict, state_names, traj_syms, oracle_msg: str,
-              writes_state: bool = False):
+              writes_state: bool = False, reference: str = "compiled"):
     """A System kernel as a C function over fl_state: its loads renamed by name, its body as printed
-    (``writes_state``: the kernel assigns fields of ``s``, as fl_pre does)."""
+    (``writes_state``: the kernel assigns fields of ``s``, as fl_pre does; ``reference``: the desired
+    trajectory from fl_desired(t) compiled in, or ``"input"``, the caller's x_d, v_d, a_d of this
+    sample, kept in the state by fl_step)."""
     used = f._used_symbols()
     loads, p_used = _kernel_loads(f, used, p_where, w_where, state_names, oracle_msg)
     load_syms = {s for s, _ in f.loads}
@@ -193,7 +212,9 @@ def _kernel_c(f: Function, cname: str, p_where: dict, w_where: dict, state_names
     for loc in sorted(locals_, key=str):
         lines.append(f"    double {loc};")
     if (used & set(traj_syms)) - load_syms:    # else read from s->pre (fl_pre evaluates it)
-        lines += ["    double tr_xd, tr_vd, tr_ad;", "    fl_desired(t, &tr_xd, &tr_vd, &tr_ad);"]
+        lines += ["    double tr_xd, tr_vd, tr_ad;"]
+        lines += (["    fl_desired(t, &tr_xd, &tr_vd, &tr_ad);"] if reference == "compiled" else
+                  ["    tr_xd = s->x_d;", "    tr_vd = s->v_d;", "    tr_ad = s->a_d;"])
     lines += ["    " + ln for ln in body]
     lines.append("}")
     return "\n".join(lines), used, p_used
@@ -228,7 +249,7 @@ def _kernel_loads(f: Function, used: set, p_where: dict, w_where: dict, state_na
 
 
 # ------------------------------------------------------------------------------ the generator
-def generate_c(setup, system=None) -> CExport:
+def generate_c(setup, system=None, reference: str = "input", real: str = "double") -> CExport:
     """Generate the C of ``setup``'s controller (a compiled scenario, sampled loop).
 
     Parameters
@@ -238,6 +259,13 @@ def generate_c(setup, system=None) -> CExport:
         be ``"sampled"``.
     system : frictionlab.system.assemble.System, optional
         Its generated closed loop (default: :func:`frictionlab.system.assemble.get_system`).
+    reference : {"input", "compiled"}
+        ``"input"`` (a drive): ``fl_step(s, x_meas, v_est, x_d, v_d, a_d)`` takes this sample's
+        reference (m, m/s, m/s²) from the caller's motion planner; ``"compiled"`` (replay):
+        ``fl_step(s, t, x_meas, v_est)`` evaluates the scenario's trajectory at t (s) itself.
+    real : {"double", "float"}
+        The C type of every quantity: ``"float"`` generates single precision (``f`` literals,
+        ``sinf``, ``expf`` …; the implicit update's difference increment √eps of float).
 
     Returns
     -------
@@ -251,6 +279,7 @@ def generate_c(setup, system=None) -> CExport:
         evaluate.
     """
 
+    _check_form(reference, real)
     if setup.sim["loop"] != "sampled":
         raise ExportError(f"scenario {setup.name!r} runs the continuous loop (simulation.loop = "
                           f"{setup.sim['loop']!r}); the C export is the digital controller: "
@@ -278,15 +307,25 @@ def generate_c(setup, system=None) -> CExport:
     # start of each fl_step
     n_pre = system.n_pre
     w_where.update({NW + k: f"s->pre[{k}]" for k in range(n_pre)})
-    code, used_all, p_used = _kernels(setup, system, p_where, w_where, NW, sv)
+    code, used_all, p_used = _kernels(setup, system, p_where, w_where, NW, sv, reference)
     fields, unread = _read_fields(fields, p_where, p_used, drive)
-    traj_c = _trajectory_c(setup, used_all)
+    traj_c = _trajectory_c(setup, used_all) if reference == "compiled" else ""
     stiff = list(ct.stiff) if disc in ("implicit", "set-valued") else []
     helpers = _helpers(code, len(stiff), disc == "exact" and nc > 0)
-    header = _header(setup, fields, names, ct, disc, Ts, sv, unread, n_pre)
-    source = _source(setup, fields, helpers, traj_c, code, _step(nc, len(stiff), stiff, ct, disc, sv, n_pre), ct, disc,
-                     n_pre)
-    return CExport(setup.name, header, source, _REPLAY_C, disc, Ts, tuple(names))
+    header = _header(setup, fields, names, ct, disc, Ts, sv, unread, n_pre, reference, real)
+    step = _step(nc, len(stiff), stiff, ct, disc, sv, n_pre, reference, FD_REL if real == "double" else FD_REL_FLOAT)
+    source = _source(setup, fields, helpers, traj_c, code, step, ct, disc, n_pre, reference)
+    replay_c = _REPLAY_C if reference == "compiled" else _REPLAY_INPUT_C
+    if real == "float":
+        header, source, replay_c = _single(header), _single(source), _single(replay_c)
+    return CExport(setup.name, header, source, replay_c, disc, Ts, tuple(names), reference, real)
+
+
+def _check_form(reference: str, real: str) -> None:
+    if reference not in REFERENCES:
+        raise ExportError(f"reference = {reference!r}: one of {', '.join(REFERENCES)}")
+    if real not in REALS:
+        raise ExportError(f"real = {real!r}: one of {', '.join(REALS)}")
 
 
 #: the desired trajectory's symbols in a kernel (x_d m, ẋ_d m/s, ẍ_d m/s²)
@@ -305,7 +344,7 @@ def _drive_fields(chain, sv: bool) -> list:
     return drive
 
 
-def _kernels(setup, system, p_where: dict, w_where: dict, nw: int, sv: bool):
+def _kernels(setup, system, p_where: dict, w_where: dict, nw: int, sv: bool, reference: str = "compiled"):
     """(C text, symbols used, parameter indices read) of the System's kernels the step calls:
     fl_pre (when there are per-sample values), fl_law, fl_deriv and, for ``exact``, fl_diag."""
     ct = setup.controller
@@ -329,7 +368,7 @@ def _kernels(setup, system, p_where: dict, w_where: dict, nw: int, sv: bool):
         if kname == "ctrl_pre":   # its targets w[NW + k] are the state's s->pre[k]
             f = Function(f.name, f.loads, [(f"s->pre[{int(t_[2:-1]) - nw}]", e) for t_, e in f.body], f.doc)
         text, used, pu = _kernel_c(f, cname, p_where, w_where, ct.state_names, _TRAJ_SYMS, oracle_msg,
-                                   kname == "ctrl_pre")
+                                   kname == "ctrl_pre", reference)
         p_used |= pu
         if kname == law_name and sp.Symbol("w_u", real=True) in used:
             raise ExportError(f"internal: the law of {ct.type!r} reads the held command w_u")
@@ -380,7 +419,7 @@ def _helpers(code: str, ns: int, phi1: bool) -> list:
     return helpers
 
 
-def export_c(sc, out, **overrides) -> list:
+def export_c(sc, out, reference: str = "input", real: str = "double", **overrides) -> list:
     """Write ``fl_controller.h``, ``fl_controller.c`` and ``fl_replay.c`` for scenario ``sc``.
 
     Parameters
@@ -389,6 +428,8 @@ def export_c(sc, out, **overrides) -> list:
         Built-in name (``"paper/lip-3"``) or TOML path, or a scenario object.
     out : path
         Directory to write into (created).
+    reference, real : str
+        As :func:`generate_c`.
     **overrides
         Dotted-key overrides (``**{"simulation.loop": "sampled"}``).
 
@@ -400,7 +441,7 @@ def export_c(sc, out, **overrides) -> list:
     sc = sc if isinstance(sc, Scenario) else load(sc)
     if overrides:
         sc = sc.with_overrides(overrides)
-    return generate_c(compile_scenario(sc)).write(out)
+    return generate_c(compile_scenario(sc), reference=reference, real=real).write(out)
 
 
 # ------------------------------------------------------------------------------ text pieces
@@ -422,24 +463,22 @@ def _describe(setup, ct, disc, Ts) -> list:
             f"discretization {disc!r}, sample period Ts = {Ts!r} s."]
 
 
-def _header(setup, fields, names, ct, disc, Ts, sv, unread=(), n_pre=0) -> str:
+def _header(setup, fields, names, ct, disc, Ts, sv, unread=(), n_pre=0, reference="compiled", real="double") -> str:
 
     nc = len(names)
     pre_decl = (f"    double pre[{n_pre}];{' ' * max(1, 26 - len(str(n_pre)))}/* per-sample values of the kernels "
-                f"(fl_pre: exp, tanh ... of t, x_meas, v_est) */\n" if n_pre else "")
+                f"(fl_pre: exp, tanh ... of the sample's inputs) */\n" if n_pre else "")
+    ref_decl = ("    double x_d, v_d, a_d;                /* m, m/s, m/s^2: this sample's reference (fl_step's "
+                "arguments) */\n" if reference == "input" else "")
     unread_note = ("\n   (not read by this build, so not here: " + ", ".join(unread) + ")") if unread else ""
-    desc = "\n".join("   " + _ascii(s) for s in _describe(setup, ct, disc, Ts))
     enum = "\n".join(f"    FL_S_{_ident(n)} = {i},{' ' * max(1, 24 - len(n))}/* {_ascii(s.unit or '1')}: "
                      f"{_ascii(s.doc or s.name)} */" for i, (n, s) in enumerate(zip(names, ct.states)))
-    return f"""/* fl_controller.h - generated by frictionlab {__version__} (frictionlab export c) - do not edit.
-{desc}
-   Per sample: u_cmd = fl_step(&s, t, x_meas, v_est) (s, m, m/s -> N); the controller's
-   states are updated with the drive's limited command (drive_u_max, drive_rate_max) as in
-   frictionlab.sim.sampled.  C99, no dynamic allocation, libm only:
-       cc -std=c99 -Wall -Wextra -Werror -O2 -c fl_controller.c      (link with -lm)
-   (bit-for-bit agreement with the simulation needs no -ffast-math and no FMA contraction) */
+    proto = _STEP_DOC[reference][2]
+    return f"""{_header_doc(setup, ct, disc, Ts, reference, real)}
 #ifndef FL_CONTROLLER_H
 #define FL_CONTROLLER_H
+
+typedef double fl_real;   /* the floating type of every argument, parameter and state */
 
 #define FL_TS ({c_double(Ts)})   /* sample period, s */
 #define FL_NC {nc}   /* number of controller states */
@@ -456,25 +495,61 @@ typedef struct {{
 
 typedef struct {{
     fl_params p;                         /* parameters */
-    double c[{max(1, nc)}];                        /* controller states, FL_S_* order */
-    double u_lim;                        /* N: last limited command */
+    double c[{max(1, nc)}];                        /* controller states, FL_S_* order (units above) */
+    double u_cmd;                        /* N: the law's last output, before the drive's limiter */
+    double u_lim;                        /* N: the last command applied (fl_step's result) */
     double sv_gz, sv_r;                  /* set-valued memory: G zeta (N), r (m/s) */
-{pre_decl}    long k;                              /* samples stepped since fl_init */
+{ref_decl}{pre_decl}    long k;                              /* samples stepped since fl_init */
 }} fl_state;
 
 extern const fl_params fl_params_default;
 
 /* reset: parameters to fl_params_default, states to their initial values */
 void fl_init(fl_state *s);
-/* one sample at time t (s), measured position x_meas (m) and velocity estimate v_est (m/s):
-   returns the command u_cmd (N, before the drive's limiter) and advances the states by Ts */
-double fl_step(fl_state *s, double t, double x_meas, double v_est);
+/* one sample (arguments above): returns the applied command u_lim (N) and advances the states by Ts */
+{proto}
 
 #endif
 """
 
 
-def _source(setup, fields, helpers, traj_c, kernels, step, ct, disc, n_pre=0) -> str:
+def _header_doc(setup, ct, disc, Ts, reference, real) -> str:
+    """The header's opening comment: the design, the sample period, fl_step's arguments and result
+    with their units."""
+    desc = "\n".join("   " + _ascii(s) for s in _describe(setup, ct, disc, Ts))
+    prec = ("single precision (float: f literals, sinf, expf ...)" if real == "float" else "double precision")
+    call, args, _, tnote = _STEP_DOC[reference]
+    return f"""/* fl_controller.h - generated by frictionlab {__version__} (frictionlab export c) - do not edit.
+{desc}
+   Generated for the sample period Ts = {Ts!r} s ({1.0 / Ts:g} Hz): call fl_step exactly once every Ts.
+   Per sample: {call}
+{args}   returns u    N      the command actually applied, u_lim,k: the law's u_cmd,k (kept in s->u_cmd)
+                          after the drive's slew-rate and force limits (drive_rate_max, drive_u_max);
+                          the states are updated with it, as in frictionlab.sim.sampled.
+{tnote}   Reference: {reference}; {prec}.  C99, no dynamic allocation, only <math.h> (libm):
+       cc -std=c99 -Wall -Wextra -Werror -O2 -c fl_controller.c      (link with -lm)
+   (bit-for-bit agreement with the simulation needs no -ffast-math and no FMA contraction) */"""
+
+
+#: fl_step's documentation in the header, per reference form: (call, arguments, prototype, note)
+_STEP_DOC = {
+    "input": ("u = fl_step(&s, x_meas, v_est, x_d, v_d, a_d)",
+              "   x_meas  m      the measured position x_m,k (encoder)\n"
+              "   v_est   m/s    the velocity estimate v_k (the drive's own: difference, filter, observer)\n"
+              "   x_d     m      the desired position x_d(t_k) of this sample (the motion planner's)\n"
+              "   v_d     m/s    the desired velocity x_d'(t_k)\n"
+              "   a_d     m/s^2  the desired acceleration x_d''(t_k)\n",
+              "double fl_step(fl_state *s, double x_meas, double v_est, double x_d, double v_d, double a_d);",
+              "   (the kernels' time is t_k = k Ts, s->k samples since fl_init; the reference is the caller's)\n"),
+    "compiled": ("u = fl_step(&s, t, x_meas, v_est)",
+                 "   t       s      the sample's time t_k = k Ts (the trajectory compiled in is evaluated at t)\n"
+                 "   x_meas  m      the measured position x_m,k (encoder)\n"
+                 "   v_est   m/s    the velocity estimate v_k\n",
+                 "double fl_step(fl_state *s, double t, double x_meas, double v_est);", ""),
+}
+
+
+def _source(setup, fields, helpers, traj_c, kernels, step, ct, disc, n_pre=0, reference="compiled") -> str:
 
     init_c = "\n".join(f"    s->c[FL_S_{_ident(st.name)}] = {c_double(st.init)};" for st in ct.states)
     parts = [f"/* fl_controller.c - generated by frictionlab {__version__} from scenario {_ascii(setup.name)!r} - do not edit.\n"
@@ -489,22 +564,30 @@ def _source(setup, fields, helpers, traj_c, kernels, step, ct, disc, n_pre=0) ->
                  "    for (i = 0; i < " + str(max(1, len(ct.states))) + "; i++)\n        s->c[i] = 0.0;\n"
                  + (init_c + "\n" if init_c else "")
                  + (f"    for (i = 0; i < {n_pre}; i++)\n        s->pre[i] = 0.0;\n" if n_pre else "")
-                 + "    s->u_lim = 0.0;\n    s->sv_gz = 0.0;\n    s->sv_r = 0.0;\n    s->k = 0;\n}")
+                 + "    s->u_cmd = 0.0;\n    s->u_lim = 0.0;\n    s->sv_gz = 0.0;\n    s->sv_r = 0.0;\n"
+                 + ("    s->x_d = 0.0;\n    s->v_d = 0.0;\n    s->a_d = 0.0;\n" if reference == "input" else "")
+                 + "    s->k = 0;\n}")
     parts.append(step)
     return "\n\n".join(parts) + "\n"
 
 
-def _step(nc, ns, stiff, ct, disc, sv, n_pre=0) -> str:
+def _step(nc, ns, stiff, ct, disc, sv, n_pre=0, reference="compiled", fd_rel=FD_REL) -> str:
     """fl_step: the per-sample order of frictionlab.sim.sampled.run_sampled."""
-    L = ["double fl_step(fl_state *s, double t, double x_meas, double v_est)", "{",
-         "    double out[4] = {0.0, 0.0, 0.0, 0.0};",
-         f"    double dc[{max(1, nc)}];",
-         "    double u_cmd, u_lim;",
-         "    const double rmax = s->p.drive_rate_max * FL_TS;"]
+    head = ("double fl_step(fl_state *s, double t, double x_meas, double v_est)" if reference == "compiled" else
+            "double fl_step(fl_state *s, double x_meas, double v_est, double x_d, double v_d, double a_d)")
+    L = [head, "{"]
+    if reference == "input":
+        L.append("    const double t = (double)s->k * FL_TS;   /* t_k, s: the kernels' time */")
+    L += ["    double out[4] = {0.0, 0.0, 0.0, 0.0};",
+          f"    double dc[{max(1, nc)}];",
+          "    double u_cmd, u_lim;",
+          "    const double rmax = s->p.drive_rate_max * FL_TS;"]
     if nc:
         L.append("    int i;")
     if disc == "exact" and nc:
         L.append(f"    double a[{nc}];")
+    if reference == "input":
+        L += ["    s->x_d = x_d;", "    s->v_d = v_d;", "    s->a_d = a_d;"]
     if n_pre:
         L.append("    fl_pre(s, s->c, t, x_meas, v_est, 0.0, dc, out);   /* this sample's values of the kernels */")
     if sv:
@@ -513,7 +596,7 @@ def _step(nc, ns, stiff, ct, disc, sv, n_pre=0) -> str:
               "        s->sv_r = out[2];",
               "        s->sv_gz = 0.0;",
               "    }"]
-    L += ["    fl_law(s, s->c, t, x_meas, v_est, 0.0, dc, out);", "    u_cmd = out[0];"]
+    L += ["    fl_law(s, s->c, t, x_meas, v_est, 0.0, dc, out);", "    u_cmd = out[0];", "    s->u_cmd = u_cmd;"]
     if sv:
         L += ["    s->sv_gz = out[1];", "    s->sv_r = out[2];"]
     L += _LIMITER_LINES
@@ -525,10 +608,10 @@ def _step(nc, ns, stiff, ct, disc, sv, n_pre=0) -> str:
         elif disc == "exact":
             L += _EXACT_UPDATE_LINES
         else:
-            L += _implicit_update(nc, ns, stiff, ct)
+            L += _implicit_update(nc, ns, stiff, ct, fd_rel)
     else:
         L.append("    (void)dc;")
-    L += ["    s->k += 1;", "    return u_cmd;", "}"]
+    L += ["    s->k += 1;", "    return u_lim;", "}"]
     return "\n".join(L)
 
 
@@ -563,7 +646,16 @@ _EXACT_UPDATE_LINES = [
     "    }"]
 
 
-def _implicit_update(nc, ns, stiff, ct) -> list:
+def _replay_input_c() -> str:
+    """fl_replay.c of the ``input`` form: lines "x_meas v_est x_d v_d a_d"."""
+    return (_REPLAY_C.replace('lines "t x_meas v_est" (s, m, m/s;', 'lines "x_meas v_est x_d v_d a_d" (m, m/s, m, m/s, m/s^2;')
+            .replace("double v[3], u;", "double v[5], u;").replace("k < 3;", "k < 5;")
+            .replace("expected three numbers 't x_meas v_est'", "expected five numbers 'x_meas v_est x_d v_d a_d'")
+            .replace("fl_step(&s, (fl_real)v[0], (fl_real)v[1], (fl_real)v[2])",
+                     "fl_step(&s, (fl_real)v[0], (fl_real)v[1], (fl_real)v[2], (fl_real)v[3], (fl_real)v[4])"))
+
+
+def _implicit_update(nc, ns, stiff, ct, fd_rel=FD_REL) -> list:
     """fl_step's linearly-implicit Euler on the ``ns`` stiff states: the Jacobian by forward
     differences (increment FD_REL · max(|c_b|, scale_b)), LU with partial pivoting."""
     sidx = ", ".join(str(b) for b in stiff)
@@ -578,7 +670,7 @@ def _implicit_update(nc, ns, stiff, ct) -> list:
             "            double eps;",
             "            for (i = 0; i < FL_NC; i++)",
             "                cp[i] = s->c[i];",
-            f"            eps = {c_double(FD_REL)} * fmax(fabs(s->c[b]), SCALE[jj]);",
+            f"            eps = {c_double(fd_rel)} * fmax(fabs(s->c[b]), SCALE[jj]);",
             "            cp[b] += eps;",
             "            fl_deriv(s, cp, t, x_meas, v_est, u_lim, dcp, out);",
             f"            for (ii = 0; ii < {ns}; ii++)",
@@ -677,8 +769,9 @@ static double fl_phi1(double z)
 }"""
 
 _REPLAY_C = r"""/* fl_replay.c - generated by frictionlab (frictionlab export c) - do not edit.
-   Reads lines "t x_meas v_est" (s, m, m/s; separated by blanks or commas) on stdin and prints
-   u_cmd (N) of fl_step per line, with 17 significant digits.  A first line that starts with
+   Reads lines "t x_meas v_est" (s, m, m/s; separated by blanks or commas) on stdin, calls fl_step
+   per line and prints the law's u_cmd (N, s.u_cmd: the run's u_cmd channel, before the drive's
+   limiter) and the applied command fl_step returned (N), with 17 significant digits.  A first line that starts with
    a letter is a header and skipped; so are empty lines and lines starting with '#'.
        cc -std=c99 -Wall -Wextra -Werror -O2 -o fl_replay fl_replay.c fl_controller.c -lm */
 #include <stdio.h>
@@ -704,7 +797,7 @@ int main(void)
     fl_init(&s);
     while (fgets(line, (int)sizeof line, stdin) != NULL) {
         const char *p = line;
-        double v[3];
+        double v[3], u;
         int k;
         lineno++;
         if (strchr(line, '\n') == NULL && !feof(stdin)) {
@@ -727,8 +820,40 @@ int main(void)
             p = skip_sep(end);
         }
         rows++;
-        printf("%.17g\n", fl_step(&s, v[0], v[1], v[2]));
+        u = (double)fl_step(&s, (fl_real)v[0], (fl_real)v[1], (fl_real)v[2]);
+        printf("%.17g %.17g\n", (double)s.u_cmd, u);
     }
     return 0;
 }
 """
+
+_REPLAY_INPUT_C = _replay_input_c()
+
+
+#: libm functions of the generated C → their float forms (C99 7.12)
+_FLOAT_FUNCS = ("sin", "cos", "tan", "exp", "log", "sqrt", "asin", "acos", "atan", "atan2", "tanh", "sinh", "cosh",
+                "floor", "ceil", "fabs", "expm1", "log1p", "hypot", "log10", "fmod", "nearbyint", "pow", "fmax",
+                "fmin", "erf", "cbrt")
+_FLT_MAX = 3.4028234663852886e38
+_FLT_TRUE_MIN = 1.401298464324817e-45
+_NUMBER = re.compile(r"(?<![\w.])(\d+\.\d*(?:[eE][-+]?\d+)?|\.\d+(?:[eE][-+]?\d+)?|\d+[eE][-+]?\d+)(?![\w.])")
+_FUNC = re.compile(r"\b(" + "|".join(_FLOAT_FUNCS) + r")\(")
+
+
+def _single(text: str) -> str:
+    """The single-precision form of generated C: outside comments, ``double`` → ``float``, every
+    floating literal with the ``f`` suffix, every libm call its float form (sinf, expf, fabsf …),
+    the LU's zero-pivot guard 1e-300 → 1e-30 (representable in float).  A literal beyond float's
+    range is an ExportError."""
+    parts = re.split(r"(/\*.*?\*/)", text, flags=re.S)
+    for i in range(0, len(parts), 2):
+        code = parts[i].replace("1e-300", "1e-30")
+        code = re.sub(r"\bdouble\b", "float", code)
+        for m in _NUMBER.finditer(code):
+            v = float(m.group(1))
+            if v > _FLT_MAX or 0.0 < v < _FLT_TRUE_MIN:
+                raise ExportError(f"the constant {m.group(1)} is outside float's range (1.4e-45 to 3.4e38): "
+                                  "export with --real double")
+        code = _NUMBER.sub(lambda m: m.group(1) + "f", code)
+        parts[i] = _FUNC.sub(lambda m: m.group(1) + "f(", code)
+    return "".join(parts)
