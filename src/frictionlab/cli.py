@@ -141,6 +141,9 @@ def check_outputs(args) -> None:
         value = getattr(args, attr, None)
         if value is None:
             value = default
+        fmt = getattr(args, "format", None)
+        if value is not None and kind == "file" and suffixes and fmt and not os.path.splitext(str(value))[1]:
+            value = f"{value}.{fmt}"        # --format names the suffix a bare --out gets
         if value is not None:
             check_output(value, kind, f"--{attr}", suffixes)
     if getattr(args, "plot", False) and getattr(args, "out", None) is None:

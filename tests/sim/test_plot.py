@@ -57,7 +57,37 @@ def test_cli_plot_of_a_saved_run_and_of_its_folder(tmp_path, capsys):
      "unknown channel 'bogus'"),
     (lambda d: (d / "a.npz").write_bytes(b"junk"), ["--out", "{d}/f.png"], "not a frictionlab result file"),
     (lambda d: fl.simulate("baseline/pd", t_end=0.05).save(d / "a.npz"), ["--out", "{d}/f.gif"], "unknown format"),
+    (lambda d: fl.simulate("baseline/pd", t_end=0.05).save(d / "a.npz"), ["--out", "{d}/f.png", "--format", "svg"],
+     "is not the format 'svg'"),
 ])
 def test_cli_plot_bad_input_is_one_line(err, tmp_path, make, argv_tail, needle):
     make(tmp_path)
     err(["plot", str(tmp_path), *[a.format(d=tmp_path) for a in argv_tail]], needle)
+
+
+def test_sampled_loop_channels_keep_their_units_and_no_panel_is_all_zero(tmp_path, capsys):
+    """A sampled-loop run: x_meas m, v_est m/s, u_cmd N, d N on their panels (also from a saved
+    file whose units the run did not record); u_cmd is drawn with u; the zero disturbance gets
+    no panel of its own."""
+    res = fl.simulate("servo/1khz/pd", t_end=0.2)
+    assert res.info.get("loop", "sampled") == "sampled" and "u_cmd" in res and not res["d"].any()
+    units = res.units
+    assert (units["x_meas"], units["v_est"], units["u_cmd"], units["d"]) == ("m", "m/s", "N", "N")
+    labels = _labels(res.plot())
+    assert labels[:3] == ["position (m)", "tracking error e = x − x_d (m)", "control (N)"]
+    assert not any("disturbance" in lb or "(–)" in lb for lb in labels)
+    fig = res.plot()
+    assert [ln.get_label() for ln in fig.axes[2].get_lines()] == ["control u", "command u_cmd"]
+    assert _labels(res.plot("x_meas,v_est,u_cmd,d")) == ["measured x_m (m)", "velocity estimate v̂ (m/s)",
+                                                         "command u_cmd (N)", "disturbance d (N)"]
+    # a result whose info recorded no unit for them (files written before) still shows them
+    res.info["units"].update(x_meas="", v_est="", u_cmd="", d="")
+    assert res.units["v_est"] == "m/s"
+    f = res.save(tmp_path / "old.npz")
+    for fmt in ("svg", "pdf", "png"):
+        assert main(["plot", str(f), "--channels", "v_est,u_cmd", "--format", fmt, "--out", str(tmp_path / "p")]) == 0
+        out = tmp_path / f"p.{fmt}"
+        head = out.read_bytes()[:8]
+        assert {"svg": b"<?xml", "pdf": b"%PDF", "png": b"\x89PNG"}[fmt] in head
+    assert "m/s" in (tmp_path / "p.svg").read_text()        # the unit is on the axis (svg text)
+    capsys.readouterr()

@@ -32,7 +32,8 @@ def _results(sp, rng):
 def test_monte_carlo_histograms_and_scatter(captured, tmp_path):
     sp = load_spec({**BASE, "samples": 30, "seed": 2, "monte_carlo": {
         "plant.m": {"dist": "uniform", "rel": 0.1}, "controller.k1": {"dist": "normal", "mean": 50.0, "std": 2.0}}})
-    S.make_figures(sp, _results(sp, np.random.default_rng(0)), tmp_path, n_worst=0)
+    df = _results(sp, np.random.default_rng(0))
+    S.make_figures(sp, df, tmp_path, n_worst=0)
     assert set(captured) == {"histograms.png", "scatter.png"}
     hist = captured["histograms.png"]
     texts = [t.get_text() for ax in hist.axes for t in ax.texts]
@@ -41,8 +42,15 @@ def test_monte_carlo_histograms_and_scatter(captured, tmp_path):
         "rms_e (m)", "max_abs_e (m)", "rms_e_final (m)", "max_abs_e_final (m)", "rms_u (N)"}
     sc = captured["scatter.png"]
     assert len(sc.axes) == 2 * 5                       # 2 inputs x 5 varying metrics (tv_u is constant)
-    assert {ax.get_title() for ax in sc.axes if ax.get_title()} >= {"rms_e_final (m)", "rms_u (N)"}
-    assert {ax.get_xlabel() for ax in sc.axes if ax.get_xlabel()} == {"controller.k1"}
+    # every panel names its axes: the sampled input on x, the metric (with its unit) on y
+    names = [(ax.get_xlabel(), ax.get_ylabel()) for ax in sc.axes]
+    assert len(set(names)) == 10 and {x for x, _ in names} == {"plant.m", "controller.k1"}
+    assert {y for _, y in names} == {"rms_e (m)", "max_abs_e (m)", "rms_e_final (m)", "max_abs_e_final (m)",
+                                     "rms_u (N)"}
+    for ax in sc.axes:              # and the points drawn are that input against that metric
+        x, y = np.asarray(ax.collections[0].get_offsets()).T
+        assert np.array_equal(x, df[ax.get_xlabel()].to_numpy(float))
+        assert np.array_equal(y, df[ax.get_ylabel().split(" (")[0]].to_numpy(float))
 
 
 def test_heat_map_colour_bar_has_the_unit(captured, tmp_path):

@@ -6,7 +6,7 @@ import sys
 from pathlib import Path
 from .budget import forcing
 from ..cli import parse_set
-from .plotting import save_plot
+from .plotting import FORMATS, save_plot
 from .result import load_run
 import frictionlab as fl
 
@@ -35,6 +35,8 @@ def register(sub):
     r.add_argument("--channels", metavar="A,B,…", help="one panel per channel, e.g. x,e,u (default: position, "
                    "error, control, friction force and estimates)")
     r.add_argument("--out", required=True, metavar="F.png", help="output image (.png, .pdf or .svg)")
+    r.add_argument("--format", choices=FORMATS, default=None,
+                   help="figure format (default: the suffix of --out; added to --out when it has none)")
     r.set_defaults(func=_plot)
 
 
@@ -113,6 +115,6 @@ def _list(args):
 def _plot(args):
 
     res = load_run(args.run)
-    path = save_plot(res, args.out, args.channels)
+    path = save_plot(res, args.out, args.channels, fmt=args.format)
     print(f"wrote {Path(path).resolve()}")
     return 0

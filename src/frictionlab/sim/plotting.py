@@ -15,8 +15,14 @@ from ..errors import ConfigError
 #: panel label of the built-in channels (the unit is added from the result's units)
 NAMES = {"x": "position x", "xd": "desired x_d", "v": "velocity ẋ", "vd": "desired ẋ_d", "ad": "desired ẍ_d",
          "e": "tracking error e = x − x_d", "ed": "velocity error ė", "r": "filtered error r = ė + λe",
-         "u": "control u", "F": "friction force F", "z": "bristle state z", "W_norm": "‖W‖"}
+         "u": "control u", "F": "friction force F", "z": "bristle state z", "W_norm": "‖W‖",
+         "x_meas": "measured x_m", "v_est": "velocity estimate v̂", "u_cmd": "command u_cmd", "d": "disturbance d"}
+#: the sampled loop's channels besides the states (frictionlab.sim.sampled): drawn with x, u and d,
+#: not as estimates
+SAMPLED = ("x_meas", "v_est", "u_cmd", "d")
 MAX_ESTIMATE_PANELS = 6
+#: the y label of a panel of several channels, by its first channel
+_PANEL = {"x": "position", "u": "control"}
 
 
 def _estimate_channels(res) -> list[str]:
@@ -28,10 +34,13 @@ def _estimate_channels(res) -> list[str]:
 
 
 def default_panels(res) -> list[list[str]]:
-    """Position (x with x_d), error, control, friction force, then one panel per estimate."""
-    panels = [["x", "xd"], ["e"], ["u"], ["F"]]
+    """Position (x with x_d), error, control (u, and the sampled loop's u_cmd before the drive's
+    limiter), friction force, disturbance, then one panel per estimate; a panel whose channels are
+    all zero (no disturbance, say) is left out."""
+    panels = [["x", "xd"], ["e"], ["u", "u_cmd"], ["F"], ["d"]]
     panels += [[c] for c in _estimate_channels(res)[:MAX_ESTIMATE_PANELS]]
-    return [[c for c in p if c in res] for p in panels if any(c in res for c in p)]
+    panels = [[c for c in p if c in res] for p in panels]
+    return [p for p in panels if p and any(np.any(np.asarray(res[c]) != 0.0) for c in p)]
 
 
 def figure(res, channels=None, title: str | None = None):
@@ -63,7 +72,7 @@ def figure(res, channels=None, title: str | None = None):
                     label=NAMES.get(c, c) if len(panel) > 1 else None)
         c0 = panel[0]
         unit = units.get(c0, "")
-        label = NAMES.get(c0, c0) if len(panel) == 1 else NAMES.get(c0, c0).split(" ")[0]
+        label = NAMES.get(c0, c0) if len(panel) == 1 else _PANEL.get(c0, NAMES.get(c0, c0).split(" ")[0])
         ax.set_ylabel(f"{label} ({unit or '–'})", fontsize="small")
         if len(panel) > 1:
             ax.legend(fontsize="x-small", loc="upper right", framealpha=0.7)
@@ -76,11 +85,30 @@ def figure(res, channels=None, title: str | None = None):
     return fig
 
 
-def save_plot(res, path, channels=None, title=None, dpi: int = 110) -> Path:
-    """Draw :func:`figure` and write it to ``path`` (.png, .pdf or .svg); returns the path."""
+#: the figure formats a plot is written in
+FORMATS = ("png", "svg", "pdf")
+
+
+def figure_path(path, fmt: str | None = None) -> Path:
+    """``path`` in the figure format ``fmt`` (png, svg, pdf): the suffix is added when ``path`` has
+    none; a different figure suffix is a ConfigError.  Without ``fmt``, the suffix decides."""
     path = Path(path)
-    if path.suffix.lower() not in (".png", ".pdf", ".svg"):
+    suffix = path.suffix.lower().lstrip(".")
+    if fmt is not None:
+        if fmt not in FORMATS:
+            raise ConfigError(f"unknown figure format {fmt!r}; use {', '.join(FORMATS)}")
+        if suffix in FORMATS and suffix != fmt:
+            raise ConfigError(f"{path}: its suffix .{suffix} is not the format {fmt!r} asked for")
+        return path if suffix == fmt else path.with_name(path.name + "." + fmt)
+    if suffix not in FORMATS:
         raise ConfigError(f"{path}: unknown figure format {path.suffix!r}; use .png, .pdf or .svg")
+    return path
+
+
+def save_plot(res, path, channels=None, title=None, dpi: int = 110, fmt: str | None = None) -> Path:
+    """Draw :func:`figure` and write it to ``path`` (.png, .pdf or .svg, or the format ``fmt``:
+    :func:`figure_path`); returns the path."""
+    path = figure_path(path, fmt)
     fig = figure(res, channels, title)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)

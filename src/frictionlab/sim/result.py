@@ -22,7 +22,7 @@ from .plotting import figure, save_plot
 #: units of the channels every result carries (friction and controller states add theirs in
 #: ``Result.info["units"]``)
 CHANNEL_UNITS = {"x": "m", "v": "m/s", "xd": "m", "vd": "m/s", "ad": "m/s²", "e": "m", "ed": "m/s", "r": "m/s",
-                 "u": "N", "F": "N"}
+                 "u": "N", "F": "N", "x_meas": "m", "v_est": "m/s", "u_cmd": "N", "d": "N"}
 
 
 @dataclass
@@ -86,7 +86,8 @@ class Result:
     @property
     def units(self) -> dict:
         """Channel name → SI unit (``""`` when dimensionless or unknown)."""
-        return {c: {**CHANNEL_UNITS, **(self.info.get("units") or {})}.get(c, "") for c in self.names if c != "t"}
+        known = {**CHANNEL_UNITS, **{k: u for k, u in (self.info.get("units") or {}).items() if u}}
+        return {c: known.get(c, "") for c in self.names if c != "t"}
 
     @property
     def metric_units(self) -> dict:

@@ -170,12 +170,8 @@ def make_figures(spec: SweepSpec, results: pd.DataFrame, out, n_worst: int = 3) 
                 for j, m in enumerate(varying):
                     ax = axes[i, j]
                     ax.scatter(ok[k], ok[m], s=6, alpha=0.6, color="C0", linewidths=0)
-                    if i == len(inputs) - 1:
-                        ax.set_xlabel(k)
-                    if j == 0:
-                        ax.set_ylabel(k.split(".", 1)[1], fontsize="small")
-                    if i == 0:
-                        ax.set_title(_label(m), fontsize="small")
+                    ax.set_xlabel(k, fontsize="small")              # the input, on x
+                    ax.set_ylabel(_label(m), fontsize="small")      # the metric and its unit, on y
                     ax.tick_params(labelsize="x-small")
             fig.suptitle(f"{spec.base.name}: each sampled input (rows) against each metric (columns), {len(ok)} ok runs")
             paths.append(_save(fig, fig_dir / "scatter.png"))
