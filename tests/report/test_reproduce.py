@@ -24,6 +24,20 @@ def with_failure(tmp_path_factory):
     return out, res
 
 
+@pytest.mark.parametrize("fmt, magic", [("svg", b"<?xml"), ("pdf", b"%PDF")])
+def test_cli_format_writes_the_figures_in_it_and_the_page_embeds_their_pngs(tmp_path, capsys, fmt, magic):
+    out = tmp_path / "o"
+    assert main(["reproduce", "--out", str(out), "--t-end", "0.2", "--only", "baseline/pd", "--no-extras",
+                 "--no-progress", "--no-investigate", "--format", fmt]) == 0
+    capsys.readouterr()
+    figs = sorted((out / "figures").glob(f"fig4_*.{fmt}"))
+    assert {p.name for p in figs} == {f"fig4_{i}.{fmt}" for i in range(1, 22)}
+    for p in (out / "figures").glob(f"*.{fmt}"):
+        assert p.read_bytes().startswith(magic) and p.with_suffix(".png").read_bytes()[:4] == b"\x89PNG"
+    page = (out / "report.html").read_text()
+    assert page.count("data:image/png;base64,") >= 21 and f"--format {fmt}" in page
+
+
 def test_cli_writes_the_folder(tmp_path, capsys):
     out = tmp_path / "o"
     rc = main(["reproduce", "--out", str(out), "--t-end", "0.3", "--only", "lugre-1", "baseline/pd",

@@ -5,7 +5,7 @@ import math
 import shlex
 import sys
 from ..errors import ConfigError
-from .pipeline import reproduce
+from .pipeline import FIGURE_FORMATS, reproduce
 
 
 def register(subparsers) -> None:
@@ -32,6 +32,9 @@ def register(subparsers) -> None:
                    help="also run the EMPS digital-twin study (~2 min; the folder of DATA_EMPS.mat, default "
                         "$FRICTIONLAB_DATA or ../shared/data/emps); its section joins the report")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--format", choices=FIGURE_FORMATS, default="png",
+                   help="format of the figures in DIR/figures (default png; svg or pdf also write a PNG of each, "
+                        "which report.html embeds)")
     p.add_argument("--force", action="store_true",
                    help="run even when the up-front estimate says a scenario would take very long or too much memory")
     p.set_defaults(func=_run)
@@ -54,6 +57,8 @@ def _run(args) -> int:
         command += " --sample-rate"
     if args.emps is not None:
         command += " --emps" + (" " + shlex.quote(args.emps) if args.emps else "")
+    if args.format != "png":
+        command += f" --format {args.format}"
     if args.jobs < 1:
         raise ConfigError(f"--jobs must be >= 1, got {args.jobs!r}")
     if args.jobs > 1:
@@ -61,7 +66,8 @@ def _run(args) -> int:
     out = reproduce(args.out, t_end=args.t_end, only=args.only, progress=not args.no_progress,
                     extras_on=not args.no_extras, jobs=args.jobs, command=command,
                     investigate=not args.no_investigate, sample_rate=args.sample_rate,
-                    emps=None if args.emps is None else (args.emps or True), force=args.force, announce=_announce)
+                    emps=None if args.emps is None else (args.emps or True), force=args.force, announce=_announce,
+                    fmt=args.format)
     print(out["claims_text"])
     bad = [n for n, s in out["status"].items() if s != "ok"]
     if bad:

@@ -105,9 +105,17 @@ def _finish(fig, axes, title, path):
                 ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize="small")
         else:
             ax.text(0.5, 0.5, "no data", transform=ax.transAxes, ha="center", va="center", color="0.5")
+    return save(fig, path)
+
+
+def save(fig, path) -> Path:
+    """Write ``fig`` to ``path`` in its suffix's format; beside an .svg or .pdf also its .png (the
+    report page embeds PNGs)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=DPI)
+    if path.suffix.lower() != ".png":
+        fig.savefig(path.with_suffix(".png"), dpi=DPI)
     return path
 
 

@@ -183,7 +183,11 @@ figcaption{font-size:.9em;color:#444}.warn{color:#b00000}code{background:#f4f4f4
 
 
 def img_tag(path: Path, alt: str = "") -> str:
-    data = base64.b64encode(Path(path).read_bytes()).decode("ascii")
+    """The figure at ``path`` as an embedded PNG (an .svg or .pdf figure: the PNG written beside it)."""
+    path = Path(path)
+    if path.suffix.lower() != ".png" and path.with_suffix(".png").is_file():
+        path = path.with_suffix(".png")
+    data = base64.b64encode(path.read_bytes()).decode("ascii")
     return f'<img alt="{html.escape(alt)}" src="data:image/png;base64,{data}">'
 
 

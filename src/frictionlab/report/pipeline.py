@@ -2,7 +2,7 @@
 
 Output folder layout::
 
-    figures/fig4_1.png … fig4_21.png   the chapter's figures, redrawn
+    figures/fig4_1.png … fig4_21.png   the chapter's figures, redrawn (--format svg|pdf: .svg or .pdf, and the .png)
     figures/<comparison>.png           baselines, high-gain LIP, derived-vs-printed, RMS bars
     experiments/<name>.png|.csv        canonical LuGre experiments (unless extras are off)
     models/model_<name>.png            friction characteristics (unless extras are off)
@@ -44,6 +44,8 @@ import frictionlab as fl
 
 #: default output folder (relative to the working directory)
 DEFAULT_OUT = "frictionlab-output"
+#: the formats figures/ can be written in (--format)
+FIGURE_FORMATS = ("png", "svg", "pdf")
 
 METRIC_COLUMNS = ["scenario", "status", "t_end", "rms_e", "max_abs_e", "rms_e_final", "max_abs_e_final", "e_ss",
                   "settling_time_s", "rms_u", "max_abs_u", "tv_u", "steps", "rejected_steps", "wall_time_s",
@@ -184,7 +186,7 @@ def _emps_html(emps_dir) -> str:
 def reproduce(out_dir=DEFAULT_OUT, t_end=None, only=None, progress=True, *, extras_on: bool = True,
               jobs: int = 1, overrides: dict | None = None, command: str | None = None,
               investigate: bool = True, sample_rate: bool = False, emps=None, force: bool = False,
-              announce=None) -> dict:
+              announce=None, fmt: str = "png") -> dict:
     """Run the chapter's scenarios and write the reproduction report into ``out_dir``.
 
     Parameters
@@ -220,6 +222,8 @@ def reproduce(out_dir=DEFAULT_OUT, t_end=None, only=None, progress=True, *, extr
         Run scenarios whose up-front estimate (:mod:`frictionlab.sim.budget`) is above its limit.
     announce : callable, optional
         ``announce(text)`` receives the estimate when the simulations would take long.
+    fmt : {"png", "svg", "pdf"}
+        Format of ``figures/`` (Figs. 4.1–4.21, comparisons); with svg or pdf each also as PNG for the page.
 
     Returns
     -------
@@ -233,6 +237,8 @@ def reproduce(out_dir=DEFAULT_OUT, t_end=None, only=None, progress=True, *, extr
     and the others still run; figures of a failed scenario show the part that ran and a red note.
     """
     t_start = time.perf_counter()
+    if fmt not in FIGURE_FORMATS:
+        raise ConfigError(f"figure format {fmt!r}: one of {', '.join(FIGURE_FORMATS)}")
     names = preflight(out_dir, t_end, only, jobs, overrides, force, announce)
     emps_data = None
     if emps is not None and emps is not False:
@@ -245,7 +251,7 @@ def reproduce(out_dir=DEFAULT_OUT, t_end=None, only=None, progress=True, *, extr
     paths: dict[str, Path] = {}
 
     runs, paper_figs, comp_figs, exp_rows, model_rows, t_run = _run_and_draw(
-        names, t_end, overrides or {}, max(1, int(jobs)), force, extras_on, out, fig_dir, progress, paths)
+        names, t_end, overrides or {}, max(1, int(jobs)), force, extras_on, out, fig_dir, progress, paths, fmt)
 
     # -------------------------------------------------------------------- tables, claims, page
     rows = [metric_row(r) for r in runs.values()]
@@ -277,7 +283,7 @@ def reproduce(out_dir=DEFAULT_OUT, t_end=None, only=None, progress=True, *, extr
 
 
 def _run_and_draw(names, t_end, overrides: dict, jobs: int, force: bool, extras_on: bool, out: Path, fig_dir: Path,
-                  progress, paths: dict) -> tuple:
+                  progress, paths: dict, fmt: str = "png") -> tuple:
     """(runs, paper figures, comparison figures, experiment rows, model rows, timing): the
     simulations, the figures and (``extras_on``) the experiments and model plots, under one
     progress display; timing in s by ``simulation_s``, ``plotting_s``, ``extras_s``."""
@@ -288,7 +294,7 @@ def _run_and_draw(names, t_end, overrides: dict, jobs: int, force: bool, extras_
         t_sim = time.perf_counter() - t0
 
         t0 = time.perf_counter()
-        paper_figs, comp_figs = _draw_figures(runs, fig_dir, pg, paths)
+        paper_figs, comp_figs = _draw_figures(runs, fig_dir, pg, paths, fmt)
         t_plot = time.perf_counter() - t0
 
         t0 = time.perf_counter()
@@ -308,14 +314,15 @@ def _draw(draw, runs, title: str, path: Path, label: str, pg) -> Path:
     return path
 
 
-def _draw_figures(runs, fig_dir: Path, pg, paths: dict) -> tuple:
+def _draw_figures(runs, fig_dir: Path, pg, paths: dict, fmt: str = "png") -> tuple:
     """(paper figures, comparison figures): Figs. 4.1–4.21 and the comparisons drawn into
-    ``fig_dir`` as (number or stem, path, caption); their paths are added to ``paths``."""
+    ``fig_dir`` as (number or stem, path, caption), in the format ``fmt`` (png, svg, pdf: beside
+    an svg or pdf, its PNG for the page); their paths are added to ``paths``."""
     paper_specs, comp_specs = figures.paper_figure_specs(), figures.comparison_specs()
     task = pg.add("figures", len(paper_specs) + len(comp_specs))
     paper_figs = []
     for num, _scen, draw in paper_specs:
-        path = fig_dir / f"fig4_{num}.png"
+        path = fig_dir / f"fig4_{num}.{fmt}"
         pg.update(task, item=path.name)
         title = f"Fig. 4.{num}. {figures.CAPTIONS[num]}"
         paths[f"fig4_{num}"] = path = _draw(draw, runs, title, path, f"fig4_{num}", pg)
@@ -323,7 +330,7 @@ def _draw_figures(runs, fig_dir: Path, pg, paths: dict) -> tuple:
         pg.update(task, advance=1)
     comp_figs = []
     for stem, title, draw in comp_specs:
-        path = fig_dir / f"{stem}.png"
+        path = fig_dir / f"{stem}.{fmt}"
         pg.update(task, item=path.name)
         paths[stem] = path = _draw(draw, runs, title, path, stem, pg)
         comp_figs.append((stem, path, title))
@@ -542,6 +549,6 @@ def _error_figure(path: Path, title: str, exc: Exception) -> Path:
     ax[0, 0].text(0.5, 0.5, f"figure could not be drawn:\n{type(exc).__name__}: {exc}"[:300], color="red",
                   ha="center", va="center", wrap=True, transform=ax[0, 0].transAxes)
     fig.suptitle(title, fontsize="medium")
-    fig.savefig(path, dpi=figures.DPI)
+    figures.save(fig, path)
     return path
 
