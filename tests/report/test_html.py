@@ -82,3 +82,21 @@ def test_progress_never_exceeds_its_total():
         pg.update(task, item="done", advance=10)
         t = pg._p.tasks[0]
         assert t.completed == t.total == extras.count()
+
+
+def test_table_cells_never_break_a_number_or_a_name_mid_token():
+    """A wide table scrolls (.scroll) instead: no rule that applies to a cell or its code lets
+    the browser break inside a token (overflow-wrap:anywhere, word-break:break-all), and the
+    cells reset what the body sets."""
+    import re
+
+    from frictionlab.report.html import _CSS
+
+    rules = re.findall(r"([^{}]+)\{([^{}]*)\}", _CSS)
+    cell = [(sel.strip(), decl) for sel, decl in rules if re.search(r"\b(td|th)\b", sel)]
+    assert cell
+    for sel, decl in cell:
+        assert "anywhere" not in decl and "break-all" not in decl, sel
+    assert any("td" in sel.split(",")[0] and "overflow-wrap:normal" in decl for sel, decl in cell)
+    assert any(sel == "td code" and "white-space:nowrap" in decl for sel, decl in cell)
+    assert ".scroll{max-width:100%;overflow-x:auto}" in _CSS

@@ -60,7 +60,7 @@ class LIPAdaptive(Controller):
             cx = b.param_vector("centres_x", c1, "m", configurable=False)
             cv = b.param_vector("centres_v", c2, "m/s", configurable=False)
             S = basis_exprs(x, v, cx, cv, sigma2, values=(c1, c2))
-            P = b.state_vector("W", len(S), doc="NN weights")
+            P = b.state_vector("W", len(S), unit="N", doc="NN weights (on the dimensionless RBF basis: N)")
             b.info["basis"] = f"rbf {len(S)} centres"
         else:
             basis = b.option("basis", "case1", kind="any", doc="LIP primitives or case1..case4")

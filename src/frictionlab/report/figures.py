@@ -14,6 +14,8 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from .runner import estimate_channels
+from ..scenarios.loader import compile_scenario
+from ..scenarios.loader import scenario as load_scenario
 
 DPI = 110
 EPS_LOG = 1e-12  # floor of |e| on log axes, m
@@ -236,8 +238,17 @@ def fig_estimates_grid(runs, names, title, path):
         a.set_xlabel("t (s)")
     for a in list(ax.flat)[len(chans):]:
         a.set_visible(False)
+    _time_ticks(ax)
     _status_notes(fig, runs, names)
     return _finish(fig, ax, title, path)
+
+
+def _time_ticks(ax):
+    """Time tick labels on every visible panel of a grid sharing t (sharex hides those of every
+    panel but the bottom row's, and of a panel above a hidden one)."""
+    for a in ax.flat:
+        if a.get_visible():
+            a.tick_params(axis="x", labelbottom=True)
 
 
 def fig_tracking(runs, name, title, path, pos=True, log_panel=False):
@@ -285,47 +296,73 @@ def _plot_ch_mask(ax, res, ch, mask, **kw):
 
 
 def fig_observers(runs, name, true, h1, h2, scale, scale_txt, title, path):
-    fig, ax = _new(2, 1, size=(7.5, 5.2))
+    """The true internal state and the first observer (both scaled by ``scale``) on one axis, the
+    second observer on its own axis below (its magnitude is orders above theirs); the whole run
+    on the left, the end of the run on the right."""
+    fig, ax = _new(2, 2, size=(9.0, 5.4), sharex="col")
     res = _res(runs, name)
-    for a, win in ((ax[0, 0], None), (ax[1, 0], "end")):
+    for col, win in ((0, None), (1, "end")):
         if res is None:
             continue
         m = np.ones_like(res.t, dtype=bool)
         if win and len(res.t) > 2:
             m = res.t >= max(res.t[-1] - 1.0, 0.5 * res.t[-1])
-        drawn = []
-        for j, (ch, sc, ls, st) in enumerate(((true, scale, "-", scale_txt), (h1, scale, ":", scale_txt),
-                                              (h2, 1.0, "--", ""))):
-            if ch in res:
-                lab, unit = LABELS.get(ch, (ch, "m"))
-                kw = dict(color=CASE_COLORS[j], ls=ls, lw=1.2)
-                a.plot(res.t[m], np.asarray(res[ch])[m] * sc, label=f"{lab}{st}", **kw)
-                drawn.append((np.asarray(res[ch])[m] * sc, kw))
-        if win is None:
-            _clip_spike(a, res.t[m], drawn, "m")
-        a.set_ylabel(f"{LABELS[true][0]}{scale_txt}, {LABELS[h1][0]}{scale_txt}, {LABELS[h2][0]} (m)")
-        a.set_xlabel("t (s)")
-    ax[1, 0].set_title("zoom on the end of the run", fontsize="small")
+        for row, chans in ((0, ((true, scale, "-", scale_txt, 0), (h1, scale, ":", scale_txt, 1))),
+                           (1, ((h2, 1.0, "--", "", 2),))):
+            a, drawn = ax[row, col], []
+            for ch, sc, ls, st, j in chans:
+                if ch in res:
+                    kw = dict(color=CASE_COLORS[j], ls=ls, lw=1.2)
+                    a.plot(res.t[m], np.asarray(res[ch])[m] * sc, label=f"{LABELS.get(ch, (ch,))[0]}{st}", **kw)
+                    drawn.append((np.asarray(res[ch])[m] * sc, kw))
+            if win is None:
+                _clip_spike(a, res.t[m], drawn, "m")
+        ax[0, col].set_ylabel(f"{LABELS[true][0]}{scale_txt}, {LABELS[h1][0]}{scale_txt} (m)")
+        ax[1, col].set_ylabel(f"{LABELS[h2][0]} (m)")
+        ax[1, col].set_xlabel("t (s)")
+    ax[0, 1].set_title("zoom on the end of the run", fontsize="small")
+    _time_ticks(ax)
     _status_notes(fig, runs, [name])
     return _finish(fig, ax, title, path)
 
 
+def true_values(name) -> dict:
+    """The plant's values the estimates of scenario ``name`` aim at (SI units): m̂ → m, σ̂0, σ̂1,
+    σ̂2 → the LuGre σ's, θ̂ → σ1 + σ2 (Case 3); {} when the scenario cannot be loaded."""
+    try:
+        setup = compile_scenario(load_scenario(name))
+    except Exception:  # noqa: BLE001 — a figure without reference lines, not a broken report
+        return {}
+    fr = setup.friction.values_by_name()
+    out = {"m_hat": float(setup.m)}
+    for k in ("sigma0", "sigma1", "sigma2"):
+        if k in fr:
+            out[f"{k}_hat"] = float(fr[k])
+    if "sigma1" in fr and "sigma2" in fr:
+        out["theta_hat"] = float(fr["sigma1"]) + float(fr["sigma2"])
+    return out
+
+
 def fig_param_estimates(runs, name, channels_styles, title, path):
     """One panel per estimate, each on its own scale with its unit (a shared axis would show every
-    estimate but the largest as a flat line); the chapter's line style per estimate."""
+    estimate but the largest as a flat line); the chapter's line style per estimate, and the
+    plant's true value as a thin black line."""
     k = len(channels_styles)
     ncols = 2 if k > 1 else 1
     nrows = math.ceil(k / ncols)
     fig, ax = _new(nrows, ncols, size=(8.5, 2.5 * nrows + 0.9), sharex=True)
     res = _res(runs, name)
+    truth = true_values(name) if res is not None else {}
     for i, (ch, ls) in enumerate(channels_styles):
         a = ax.flat[i]
         lab, unit = LABELS.get(ch, (ch, ""))
-        _plot_ch(a, res, ch, color=CASE_COLORS[i], ls=ls, lw=1.1)
+        if _plot_ch(a, res, ch, color=CASE_COLORS[i], ls=ls, lw=1.1, label=lab) and ch in truth:
+            a.axhline(truth[ch], color="k", lw=0.8, alpha=0.8, label=f"true {truth[ch]:.4g}")
         a.set_ylabel(f"{lab} ({unit})" if unit else lab)
         a.set_xlabel("t (s)")
     for a in list(ax.flat)[k:]:
         a.set_visible(False)
+    _time_ticks(ax)
     _status_notes(fig, runs, [name])
     return _finish(fig, ax, title, path)
 
@@ -335,16 +372,17 @@ def fig_weights(runs, name, title, path, all_weights=True):
     fig, ax = _new(2 if all_weights else 1, 1, size=(7.5, 5.2 if all_weights else 3.6), sharex=True)
     if res is not None:
         ws = sorted((c for c in res.channels if c.startswith("W_") and c[2:].isdigit()), key=lambda c: int(c[2:]))
+        unit = (res.units.get(ws[0]) if ws else "") or "–"
         if all_weights:
             for c in ws:
                 ax[0, 0].plot(res.t, res[c], lw=0.6)
-            ax[0, 0].set_ylabel(f"weights W_i, i = 0…{len(ws) - 1} (–)")
+            ax[0, 0].set_ylabel(f"weights W_i, i = 0…{len(ws) - 1} ({unit})")
         a = ax[-1, 0]
         if "W_norm" in res:
             a.plot(res.t, res["W_norm"], color="k", lw=1.1, label="‖W‖")
         elif ws:
             a.plot(res.t, np.sqrt(sum(np.square(res[c]) for c in ws)), color="k", lw=1.1, label="‖W‖")
-    ax[-1, 0].set_ylabel("‖W‖ (–)")
+        ax[-1, 0].set_ylabel(f"‖W‖ ({unit})")
     ax[-1, 0].set_xlabel("t (s)")
     _status_notes(fig, runs, [name])
     return _finish(fig, ax, title, path)

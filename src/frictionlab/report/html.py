@@ -167,7 +167,7 @@ def errata_summary_html(path: Path | None) -> str:
 _CSS = """
 body{font-family:system-ui,-apple-system,'Segoe UI',sans-serif;max-width:1180px;margin:2em auto;padding:0 1em;
 color:#222;line-height:1.4;overflow-wrap:anywhere}
-.scroll{max-width:100%;overflow-x:auto}td{overflow-wrap:anywhere}th{overflow-wrap:normal}
+.scroll{max-width:100%;overflow-x:auto}td,th{overflow-wrap:normal;word-break:normal}td code{white-space:nowrap;word-break:normal}
 table.metrics td{white-space:nowrap;text-align:right}table.metrics td:first-child{text-align:left}
 code{white-space:pre-wrap;word-break:break-all}
 h1{font-size:1.6em}h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:2em}
