@@ -191,3 +191,13 @@ def test_export_c_rejects_unknown_forms(tmp_path):
         export_c("baseline/pd", tmp_path, reference="planner", **{"simulation.loop": "sampled"})
     with pytest.raises(fl.ConfigError, match="real = 'half'"):
         export_c("baseline/pd", tmp_path, real="half", **{"simulation.loop": "sampled"})
+
+
+def test_check_of_a_float_build_is_refused_with_the_reason(tmp_path, capsys):
+    csv = tmp_path / "run.csv"
+    csv.write_text("t,x_meas,v_est,u_cmd,xd,vd,ad\n0,0,0,0,0,0,0\n0.0001,0,0,0,0,0,0\n")
+    assert main(["export", "c", "baseline/pd", "--set", "simulation.loop=sampled", "--real", "float", "--check",
+                 str(csv), "--out", str(tmp_path / "d")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "only the double build" in err
+    assert not (tmp_path / "d").exists()

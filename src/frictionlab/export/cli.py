@@ -5,6 +5,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 from ..cli import parse_set
+from ..errors import ConfigError
 from ..scenarios.loader import compile_scenario
 from .build import compile_replay, find_cc, read_run_csv, relative_error, replay
 from .c import REALS, REFERENCES, generate_c
@@ -67,6 +68,9 @@ def _export_c(args) -> int:
     ov = parse_set(args.set)
     if ov:
         sc = sc.with_overrides(ov)
+    if args.check and args.real == "float":
+        raise ConfigError("--check replays a run bit for bit, which only the double build can: check the float build "
+                          "in closed loop (what --real float does) or drop --check")
     setup = compile_scenario(sc)
     exp = generate_c(setup, reference=args.reference, real=args.real)
     if args.real == "float" and _float_refused(setup, args.force):
