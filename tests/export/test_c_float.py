@@ -201,3 +201,10 @@ def test_check_of_a_float_build_is_refused_with_the_reason(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "only the double build" in err
     assert not (tmp_path / "d").exists()
+
+
+def test_a_constant_beyond_float_range_is_refused_for_float_only():
+    setup = _setup("pd", **{"controller.k1": 1e39})           # N*s/m: beyond float's 3.4e38
+    with pytest.raises(fl.ConfigError, match="1e[+]39 is outside float's range"):
+        generate_c(setup, real="float")
+    assert ".k1 = 1e+39," in generate_c(setup).source                 # double holds it
