@@ -4,8 +4,9 @@ from __future__ import annotations
 import math
 import shlex
 import sys
+from ..sim.plotting import FORMATS as FIGURE_FORMATS
 from ..errors import ConfigError
-from .pipeline import FIGURE_FORMATS, reproduce
+from .pipeline import reproduce
 
 
 def register(subparsers) -> None:
@@ -53,12 +54,12 @@ def _run(args) -> int:
         command += " --no-extras"
     if args.no_investigate:
         command += " --no-investigate"
+    if args.format != "png":
+        command += f" --format {args.format}"
     if args.sample_rate:
         command += " --sample-rate"
     if args.emps is not None:
         command += " --emps" + (" " + shlex.quote(args.emps) if args.emps else "")
-    if args.format != "png":
-        command += f" --format {args.format}"
     if args.jobs < 1:
         raise ConfigError(f"--jobs must be >= 1, got {args.jobs!r}")
     if args.jobs > 1:

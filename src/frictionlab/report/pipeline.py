@@ -40,12 +40,11 @@ from ..errors import SolverError
 from ..outpath import check_output
 from ..scenarios.loader import compile_scenario
 from ..sim import budget
+from ..sim.plotting import FORMATS as FIGURE_FORMATS
 import frictionlab as fl
 
 #: default output folder (relative to the working directory)
 DEFAULT_OUT = "frictionlab-output"
-#: the formats figures/ can be written in (--format)
-FIGURE_FORMATS = ("png", "svg", "pdf")
 
 METRIC_COLUMNS = ["scenario", "status", "t_end", "rms_e", "max_abs_e", "rms_e_final", "max_abs_e_final", "e_ss",
                   "settling_time_s", "rms_u", "max_abs_u", "tv_u", "steps", "rejected_steps", "wall_time_s",
