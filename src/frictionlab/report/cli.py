@@ -4,6 +4,7 @@ from __future__ import annotations
 import math
 import shlex
 import sys
+from ..sim.plotting import FORMATS as FIGURE_FORMATS
 from ..errors import ConfigError
 from .pipeline import reproduce, usable_cores
 
@@ -36,6 +37,9 @@ def register(subparsers) -> None:
                    help="also run the EMPS digital-twin study (~2 min; the folder of DATA_EMPS.mat, default "
                         "$FRICTIONLAB_DATA or ../shared/data/emps); its section joins the report")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--format", choices=FIGURE_FORMATS, default="png",
+                   help="format of the figures in DIR/figures (default png; svg or pdf also write a PNG of each, "
+                        "which report.html embeds)")
     p.add_argument("--force", action="store_true",
                    help="run even when the up-front estimate says a scenario would take very long or too much memory")
     p.set_defaults(func=_run)
@@ -54,6 +58,8 @@ def _run(args) -> int:
         command += " --no-extras"
     if args.no_investigate:
         command += " --no-investigate"
+    if args.format != "png":
+        command += f" --format {args.format}"
     if args.sample_rate:
         command += " --sample-rate"
     if args.emps is not None:
@@ -67,7 +73,8 @@ def _run(args) -> int:
     out = reproduce(args.out, t_end=args.t_end, only=args.only, progress=not args.no_progress,
                     extras_on=not args.no_extras, jobs=args.jobs, command=command,
                     investigate=not args.no_investigate, sample_rate=args.sample_rate,
-                    emps=None if args.emps is None else (args.emps or True), force=args.force, announce=_announce)
+                    emps=None if args.emps is None else (args.emps or True), force=args.force, announce=_announce,
+                    fmt=args.format)
     print(out["claims_text"])
     bad = [n for n, s in out["status"].items() if s != "ok"]
     if bad:
