@@ -24,7 +24,8 @@ def test_tuned_pd_beats_its_default_and_resumes(tmp_path):
     from optuna.storages import JournalStorage
     from optuna.storages.journal import JournalFileBackend
 
-    storage = JournalStorage(JournalFileBackend(str(tmp_path / "servo_10khz_pd" / "tune.journal")))
+    (folder,) = (tmp_path / "tune").iterdir()
+    storage = JournalStorage(JournalFileBackend(str(folder / "tune.journal")))
     assert len(optuna.load_study(study_name="tune", storage=storage).trials) == 6
 
 

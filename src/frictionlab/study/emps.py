@@ -100,6 +100,7 @@ from ..scenarios.loader import Scenario
 from ..errors import ConfigError
 from ..controllers.registry import resolve
 from ..symbolic.builder import PlantInfo
+from .tuned import tuned_gains
 import frictionlab as fl
 
 DATA_FILE, PULSES_FILE = "DATA_EMPS.mat", "DATA_EMPS_PULSES.mat"
@@ -117,6 +118,8 @@ MC_SPREAD = 0.2
 #: a run whose command is at the force limit on more than this share of the samples (%) fails:
 #: the loop is held by the limiter (bang-bang), whatever its tracking error
 SATURATED_PERCENT = 50.0
+#: with ``--tuned``: each gain is searched within this factor of the tuning rule's value
+TUNE_SPAN = 10.0
 #: the Stribeck velocity written for the twin's LuGre (irrelevant: fc = fs)
 VS_TWIN = 0.01
 #: adaptation gains: (controller type, key) → the regressor the gain multiplies
@@ -490,11 +493,11 @@ def perturbation(sc, factors) -> dict:
             "friction.sigma0": sc.get("friction.sigma0") * f["sigma0"], "friction.sigma1": sc.get("friction.sigma1") * f["sigma1"]}
 
 
-def run_design(design: str, data_dir, factors=None, keep=False) -> dict:
-    """One run of ``emps/<design>`` (nominal, or the plant scaled by ``factors``); never raises
-    for a diverged or failed run (``status``)."""
+def run_design(design: str, data_dir, factors=None, keep=False, gains=None) -> dict:
+    """One run of ``emps/<design>`` (nominal, or the plant scaled by ``factors``; at ``gains``,
+    controller overrides, when given); never raises for a diverged or failed run (``status``)."""
 
-    sc = emps_scenario(design, data_dir)
+    sc = emps_scenario(design, data_dir, **(gains or {}))
     nom = compile_scenario(sc)
     ctl = NominalPlant(resolve(sc.get("controller.type")), PlantInfo(nom.m, nom.friction))
     ov = {} if factors is None else perturbation(sc, factors)
@@ -522,17 +525,18 @@ def run_design(design: str, data_dir, factors=None, keep=False) -> dict:
 
 
 def _task(args):
-    design, data_dir, j, factors = args
-    row = run_design(design, data_dir, factors)
+    design, data_dir, j, factors, gains = args
+    row = run_design(design, data_dir, factors, gains=gains)
     row["sample"] = j
     return row
 
 
-def monte_carlo(designs, n: int, seed: int, data_dir=None, jobs: int = 1, progress=None) -> list[dict]:
-    """Every design on ``n`` perturbed plants (:func:`draw_factors`, the same for all designs)."""
+def monte_carlo(designs, n: int, seed: int, data_dir=None, jobs: int = 1, progress=None, gains=None) -> list[dict]:
+    """Every design on ``n`` perturbed plants (:func:`draw_factors`, the same for all designs), at
+    ``gains[design]`` (controller overrides) when given."""
     d = str(find_data(data_dir))
     F = draw_factors(n, seed)
-    tasks = [(des, d, j, F[j]) for des in designs for j in range(n)]
+    tasks = [(des, d, j, F[j], (gains or {}).get(des)) for des in designs for j in range(n)]
     rows = []
     if jobs > 1 and len(tasks) > 1:
         import multiprocessing as mp
@@ -583,10 +587,38 @@ def rank(nominal: dict, mc_rows: list[dict]) -> list[dict]:
 
 
 # ---------------------------------------------------------------------------- the study
+def tune_designs(designs, data_dir, out_dir, trials: int, jobs: int = 1, progress=None) -> dict:
+    """design → its tuning entry (:func:`frictionlab.study.tuned.tuned_gains`, cached in ``out_dir``):
+    the declared tunable gains of ``emps/<design>`` searched over [rule/``TUNE_SPAN``,
+    rule·``TUNE_SPAN``] around the tuning rule's values, objective ``rms_e`` (the ranking's) on the
+    nominal twin; the entry's ``source`` is "tuned" or "cache"."""
+    items = [(f"emps/{des}", emps_scenario(des, data_dir)) for des in designs]
+    entries, stats = tuned_gains(items, out_dir, trials, 0, jobs, progress, objective="rms_e", span=TUNE_SPAN)
+    return {des: {**entries[f"emps/{des}"], "source": "tuned" if f"emps/{des}" in stats["tuned"] else "cache"}
+            for des in designs}
+
+
+def _tune_for_study(designs, d, out_dir, trials, jobs, progress):
+    """(design → tuned gains, design → what the summary records of its tuning)."""
+    if out_dir is None:
+        raise ConfigError("a tuned EMPS study needs an output folder (the cache of its tuned gains)")
+    gains, info = {}, {}
+    for des, e in tune_designs(designs, d, out_dir, trials, jobs, progress).items():
+        gains[des] = e["gains"]
+        rule = run_design(des, d)
+        info[des] = {"gains": e["gains"], "note": e["note"], "source": e["source"], "rule_status": rule["status"],
+                     "rule_rms_e": rule.get("rms_e")}
+    return gains, info
+
+
 def run_study(out_dir=None, data_dir=None, n: int = 50, seed: int = 2019, jobs: int = 1, designs=None,
-              progress=None) -> dict:
+              progress=None, tuned: int | None = None) -> dict:
     """Validate the twin, run every design nominally and over an ``n``-sample Monte Carlo; write
-    the outputs into ``out_dir`` when given (module docstring).  Returns the summary dict."""
+    the outputs into ``out_dir`` when given (module docstring).  Returns the summary dict.
+
+    ``tuned`` (trials): first tune every design on the twin (:func:`tune_designs`, cached in
+    ``out_dir``) and rank at the tuned gains; the summary's ``tuned`` holds each design's gains
+    and its nominal rms e at the rule's gains."""
     t0 = time.perf_counter()
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ConfigError(f"seed must be an integer >= 0 (numpy's default_rng), got {short(seed)}")
@@ -601,22 +633,24 @@ def run_study(out_dir=None, data_dir=None, n: int = 50, seed: int = 2019, jobs: 
     val = validate(d)
     if progress:
         progress("validation")
+    gains, tuning_info = _tune_for_study(designs, d, out_dir, tuned, jobs, progress) if tuned else ({}, {})
     nominal, keep = {}, {}
     for des in designs:
-        row = run_design(des, d, keep=True)
+        row = run_design(des, d, keep=True, gains=gains.get(des))
         r = row.pop("result", None)
         if r is not None:
             keep[des] = {"t": r.t, "e": r["e"], "u": r["u"]}
         nominal[des] = row
         if progress:
             progress(f"{des} nominal")
-    mc = monte_carlo(designs, n, seed, d, jobs, progress) if n > 0 else []
+    mc = monte_carlo(designs, n, seed, d, jobs, progress, gains) if n > 0 else []
     ranking = rank(nominal, mc)
     summary = {"data_dir": str(d), "facts": fx, "validation": {k: v for k, v in val.items() if k != "series"},
                "n_monte_carlo": int(n), "seed": int(seed), "spread": MC_SPREAD, "parameters": list(MC_PARAMS),
                "ranking": ranking, "nominal": nominal, "wall_s": time.perf_counter() - t0,
                "identified": ident, "tuning": tuning,
-               "controllers": {des: emps_scenario(des, d).data["controller"] for des in designs}}
+               "controllers": {des: emps_scenario(des, d, **gains.get(des, {})).data["controller"] for des in designs},
+               "tuned": {"trials": int(tuned), "span": TUNE_SPAN, "designs": tuning_info} if tuned else None}
     if out_dir is not None:
         write_outputs(summary, mc, val, keep, out_dir)
     summary["monte_carlo"] = mc
@@ -672,7 +706,7 @@ def to_markdown(summary: dict) -> str:
         lines.append(f"| {r['rank']} | {r['design']}{nom} | {_g(r['rms_e'])} | {_g(r['max_abs_e'])} | {_g(r['rms_u'])} | "
                      f"{_g(r['tv_u'])} | {_g(r['saturated_percent'], '.3g')} | {_g(r['mc_median_rms_e'])} | "
                      f"{_g(r['mc_p95_rms_e'])} | {_g(r['mc_worst_max_abs_e'])} | {r['mc_failures']}/{r['mc_runs']}{kinds} |")
-    lines += ["", "Tuning rule: every design starts from its chapter scenario; λ = kp, k1 = c1 = gtau·kv (the drive's "
+    lines += [*_tuned_markdown(summary), "", "Tuning rule: every design starts from its chapter scenario; λ = kp, k1 = c1 = gtau·kv (the drive's "
               "feedback); masses × M/m; friction a design knows = the identified values; force bounds × Fc/fc; k_i × "
               "(k1λ)_EMPS/(k1λ)_chapter; Q-filter rate × (k1/m)_EMPS/(k1/m)_chapter; adaptation gains × (ψ_ch/ψ_EMPS)² "
               "(k1_EMPS/k1_ch)² (m/M), ψ the rms regressor along each desired trajectory (the chapter's "
@@ -684,6 +718,26 @@ def to_markdown(summary: dict) -> str:
             lines.append(f"- **{des}** (from {DESIGNS[des]}): " + "; ".join(notes))
         lines.append("")
     return "\n".join(lines) + "\n"
+
+
+def _tuned_markdown(summary: dict) -> list[str]:
+    """The ``--tuned`` section: each design's nominal rms e at the rule's and at the tuned gains."""
+    t = summary.get("tuned")
+    if not t:
+        return []
+    nom = summary["nominal"]
+    lines = ["", f"**At tuned gains** (the ranking above): every design's declared tunable gains tuned on the nominal "
+             f"twin by frictionlab tune ({t['trials']} trials, TPE, the rule's gains as trial 0, each gain within "
+             f"×/÷{t['span']:g} of the rule's value, objective rms e over the whole record; a candidate whose run is "
+             "not ok scores as failed), cached in tuned_gains.json. Nominal rms e (m) and verdict:", "",
+             "| design | at the rule's gains | at tuned gains | tuned gains | |", "|---|---:|---:|---|---|"]
+    for des, info in t["designs"].items():
+        rule = "—" if info["rule_rms_e"] is None else f"{info['rule_rms_e']:.3g}"
+        tun = "—" if nom[des].get("rms_e") is None else f"{nom[des]['rms_e']:.3g}"
+        g = ", ".join(f"{k.removeprefix('controller.')} = {v:.4g}" for k, v in info["gains"].items()) or "(rule's)"
+        lines.append(f"| {des} | {rule} {info['rule_status']} | {tun} {nom[des]['status']} | {g} | "
+                     f"{info['source']}{'; ' + info['note'] if info['note'] else ''} |")
+    return lines
 
 
 def write_outputs(summary, mc_rows, val, keep, out_dir) -> dict:

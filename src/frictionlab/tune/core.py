@@ -86,9 +86,22 @@ class Tuned:
     paths: dict = field(default_factory=dict)
 
 
-def knobs_of(sc: Scenario, keys=None) -> list[Knob]:
+def knobs_of(sc: Scenario, keys=None, span: float | None = None) -> list[Knob]:
     """The tunable gains of ``sc``'s controller: those declared with ``tune=`` (``keys`` None or
-    ``"auto"``), or the named ones."""
+    ``"auto"``), or the named ones.  With ``span`` (> 1), each gain whose value in ``sc`` is
+    positive is searched over [value/span, value·span] on a log scale instead of its declared
+    range (for a scenario whose gains are on another scale than the declarations', e.g. the EMPS
+    twin's)."""
+    knobs = _knobs(sc, keys)
+    if span is None:
+        return knobs
+    if not (isinstance(span, (int, float)) and math.isfinite(span) and span > 1):
+        raise ConfigError(f"span must be a finite number > 1, got {span!r}")
+    return [Knob(k.name, k.default, k.default / span, k.default * span, "log", k.unit) if k.default > 0 else k
+            for k in knobs]
+
+
+def _knobs(sc: Scenario, keys) -> list[Knob]:
     setup = compile_scenario(sc)
     params = {p.name: p for p in setup.controller.params if p.configurable and not p.is_vector}
     if keys in (None, "auto", ["auto"]):
@@ -229,7 +242,7 @@ def _suggest(trial, knobs) -> dict:
 
 def tune(sc, out, *, keys=None, objective: str = "rms_e_final", trials: int = 60, robust: int = 0,
          spread: float = 0.2, seed: int = 0, jobs: int = 1, sampler: str = "tpe", resume: bool = False,
-         force: bool = False, progress=None, announce=None) -> Tuned:
+         force: bool = False, progress=None, announce=None, span: float | None = None) -> Tuned:
     """Tune the gains of ``sc`` (a scenario name, path or :class:`Scenario`) for its own loop.
 
     Parameters
@@ -249,12 +262,14 @@ def tune(sc, out, *, keys=None, objective: str = "rms_e_final", trials: int = 60
         Candidates evaluated in parallel processes.
     progress : callable, optional
         ``progress(done, total, best)`` after each batch.
+    span : float, optional
+        Search each positive gain over [value/span, value·span] (log) instead of its declared range.
     """
     _check(objective, trials, robust, jobs)
     sc = sc if isinstance(sc, Scenario) else load_scenario(sc)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    knobs = knobs_of(sc, keys)
+    knobs = knobs_of(sc, keys, span)
     plants = monte_carlo_plants(sc, robust, spread, seed) if robust else []
     t0 = time.perf_counter()
     ref = evaluate(sc, {}, plants, objective)
