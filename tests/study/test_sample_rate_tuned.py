@@ -179,3 +179,14 @@ def test_bad_toml_content_is_one_line(tmp_path, err):
 
 def test_bad_trials_is_one_line(tmp_path, err):
     err(["study", "sample-rate", "--tuned", "--trials", "0", "--out", tmp_path / "x"], "--trials")
+
+
+def test_robust_tuning_is_its_own_cache_entry(tmp_path, counted):
+    sc = fl.scenario("servo/10khz/pd", **{"simulation.t_end": T_END})
+    items = [("pd", sc)]
+    tuned_mod.tuned_gains(items, tmp_path, trials=2)
+    e, stats = tuned_mod.tuned_gains(items, tmp_path, trials=2, robust=2)     # other settings: tuned afresh
+    assert stats["tuned"] == ["pd"] and len(counted) == 2
+    assert (e["pd"]["robust"], e["pd"]["spread"]) == (2, 0.2)
+    _, stats = tuned_mod.tuned_gains(items, tmp_path, trials=2, robust=2)
+    assert stats["reused"] == ["pd"] and len(counted) == 2

@@ -41,7 +41,10 @@ def _register_sample_rate(sub) -> None:
     s.add_argument("--tuned", action="store_true", help="also tune every design for each chain, discretization and "
                    "drive rate (frictionlab tune; cached in DIR/tuned_gains.json) and rank at the tuned gains")
     s.add_argument("--trials", type=int, default=30, help="with --tuned: trials per tuning run (default 30)")
-    s.add_argument("--seed", type=int, default=0, help="with --tuned: seed of the sampler (default 0)")
+    s.add_argument("--seed", type=int, default=0, help="with --tuned: seed of the sampler and the plants (default 0)")
+    s.add_argument("--robust", type=int, default=0, metavar="N", help="with --tuned: tune on the robust objective "
+                   "over N Monte Carlo plants (frictionlab tune --robust; default 0: the nominal plant)")
+    s.add_argument("--spread", type=float, default=0.2, help="with --robust: relative spread of the plants (default 0.2)")
     s.add_argument("--jobs", type=int, default=1, help="searches in parallel processes (default 1)")
     s.add_argument("--no-progress", action="store_true")
     s.set_defaults(func=_sample_rate)
@@ -104,7 +107,8 @@ def resolve_designs(only) -> tuple:
 
 
 def _check_trials(args) -> None:
-    for flag, v, lo in (("--trials", args.trials, 1), ("--jobs", args.jobs, 1), ("--seed", args.seed, 0)):
+    for flag, v, lo in (("--trials", args.trials, 1), ("--jobs", args.jobs, 1), ("--seed", args.seed, 0),
+                        ("--robust", getattr(args, "robust", 0), 0)):
         if v < lo:
             raise ConfigError(f"{flag} must be >= {lo}, got {v!r}")
 
@@ -113,6 +117,8 @@ def _sample_rate(args) -> int:
     if not (math.isfinite(args.t_end) and args.t_end > 2.0):
         raise ConfigError(f"--t-end must be a finite number > 2 s (the metric is the RMS over the last 2 s), got {args.t_end!r}")
     _check_trials(args)
+    if not (math.isfinite(args.spread) and 0 <= args.spread < 1):
+        raise ConfigError(f"--spread must be in [0, 1), got {args.spread!r}")
     designs = resolve_designs(args.only) if args.only else sr.DESIGNS
     discs = tuple(args.discretizations or sr.DISCRETIZATIONS)
     chains = tuple(args.chains or sr.CHAINS)
@@ -127,9 +133,10 @@ def _sample_rate(args) -> int:
             pg.update(task, advance=1, description=text)
 
         res = sr.run_study(Path(args.out), designs, discs, chains, args.t_end, max(1, args.jobs), step,
-                           tuned=args.trials if args.tuned else None, seed=args.seed)
+                           tuned=args.trials if args.tuned else None, seed=args.seed, robust=args.robust,
+                           spread=args.spread)
         pg.update(task, completed=n_tasks)
-    print(sr.to_markdown(res, args.t_end, args.trials if args.tuned else None, args.seed))
+    print(sr.to_markdown(res, args.t_end, args.trials if args.tuned else None, args.seed, (args.robust, args.spread)))
     if args.tuned:
         src = [o.source for o in res if o.gains == "tuned"]
         print(f"tuned gains: {src.count('tuned')} searches with gains tuned by this run, {src.count('cache')} with "

@@ -246,13 +246,14 @@ def tuning_items(designs, discretizations, chains, t_end: float, sliding: dict) 
 
 def run_study(out_dir=None, designs=DESIGNS, discretizations=DISCRETIZATIONS, chains=tuple(CHAINS),
               t_end: float = 4.0, jobs: int = 1, progress=None, *, tuned: int | None = None,
-              seed: int = 0) -> list[Outcome]:
+              seed: int = 0, robust: int = 0, spread: float = 0.2) -> list[Outcome]:
     """Run the study; write ``sample_rate.csv``, ``sample_rate.md`` and ``sample_rate.png`` into
     ``out_dir`` when given. ``progress(text)`` is called after each search (and each tuning).
 
     ``tuned`` (trials): also tune every design for each chain, discretization and period of
     :data:`TUNE_AT` (:func:`frictionlab.study.tuned.tuned_gains`, cached in ``out_dir``) and
-    search again at the tuned gains; those outcomes have ``gains == "tuned"``.
+    search again at the tuned gains; those outcomes have ``gains == "tuned"``.  ``robust``,
+    ``spread``: tune on the robust objective over that many Monte Carlo plants.
     """
     rcs = {n: continuous_rms(n, t_end) for n in designs}
     sliding = {n: _has_sliding_sgn(n) for n in designs}
@@ -263,7 +264,8 @@ def run_study(out_dir=None, designs=DESIGNS, discretizations=DISCRETIZATIONS, ch
         if out_dir is None:
             raise ConfigError("a tuned sample-rate study needs an output folder (the cache of its tuned gains)")
         items = tuning_items(designs, discretizations, chains, t_end, sliding)
-        entries, stats = tuned_mod.tuned_gains(items, out_dir, tuned, seed, jobs, progress)
+        entries, stats = tuned_mod.tuned_gains(items, out_dir, tuned, seed, jobs, progress, robust=robust,
+                                               spread=spread)
         fresh = set(stats["tuned"])
         ttasks, source = [], {}
         for n, d, c, *_ in tasks:
@@ -278,7 +280,7 @@ def run_study(out_dir=None, designs=DESIGNS, discretizations=DISCRETIZATIONS, ch
         [("default", t) for t in tasks] + ([("tuned", t) for t in tasks] if tuned else []))}
     results.sort(key=lambda o: order[(o.design, o.discretization, o.chain, o.gains)])
     if out_dir is not None:
-        write_outputs(results, out_dir, t_end, sliding, tuned_trials=tuned, seed=seed)
+        write_outputs(results, out_dir, t_end, sliding, tuned_trials=tuned, seed=seed, robust=(robust, spread))
     return results
 
 
@@ -308,7 +310,8 @@ def _fmt_cell(vs) -> str:
     return status if not math.isfinite(v) else f"{1e3 * v:.3g} {status}"
 
 
-def to_markdown(results: list[Outcome], t_end: float = 4.0, tuned_trials: int | None = None, seed: int = 0) -> str:
+def to_markdown(results: list[Outcome], t_end: float = 4.0, tuned_trials: int | None = None, seed: int = 0,
+                robust=(0, 0.2)) -> str:
     chains = list(dict.fromkeys(o.chain for o in results))
     discs = list(dict.fromkeys(o.discretization for o in results))
     which = list(dict.fromkeys(o.gains for o in results))
@@ -324,7 +327,9 @@ def to_markdown(results: list[Outcome], t_end: float = 4.0, tuned_trials: int | 
              "(set-valued equals implicit)."]
     if "tuned" in which:
         lines[0] += (f" Tuned: every design's declared tunable gains tuned by frictionlab tune ({tuned_trials} trials, "
-                     f"TPE, seed {seed}, the default gains as trial 0, objective rms_e_final over the same {t_end:g} s) "
+                     f"TPE, seed {seed}, the default gains as trial 0, objective rms_e_final over the same {t_end:g} s"
+                     + (f", robust: (mean + worst)/2 over the nominal and {robust[0]} Monte Carlo plants ±"
+                        f"{100 * robust[1]:g} %, a candidate not ok on any plant failed" if robust[0] else "") + ") "
                      "for each chain, discretization and drive rate; the T_s search runs at the gains tuned at 1 kHz "
                      "(its continuous reference at those gains), each cell of the realistic table at the gains tuned "
                      "for that rate.")
@@ -366,7 +371,7 @@ def gains_markdown(out_dir) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_outputs(results, out_dir, t_end=4.0, sliding=None, tuned_trials=None, seed=0) -> dict:
+def write_outputs(results, out_dir, t_end=4.0, sliding=None, tuned_trials=None, seed=0, robust=(0, 0.2)) -> dict:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     csv_path = out / "sample_rate.csv"
@@ -381,7 +386,7 @@ def write_outputs(results, out_dir, t_end=4.0, sliding=None, tuned_trials=None, 
                         "" if o.rms_at_ts_max is None else f"{o.rms_at_ts_max:.6g}", f"{o.rms_continuous:.6g}",
                         *(x if isinstance(x, str) else f"{x:.6g}" for x in (*c1, *c10)), len(o.points), o.note])
     md_path = out / "sample_rate.md"
-    text = "# Sample-rate study\n\n" + to_markdown(results, t_end, tuned_trials, seed)
+    text = "# Sample-rate study\n\n" + to_markdown(results, t_end, tuned_trials, seed, robust)
     if any(o.gains == "tuned" for o in results):
         text += "\n## Tuned gains (" + tuned_mod.CACHE_NAME + ")\n\n" + gains_markdown(out)
     md_path.write_text(text)

@@ -71,17 +71,21 @@ def _slug(key: str) -> str:
     return re.sub(r"[^A-Za-z0-9.-]+", "_", key).strip("_")[-80:] + "-" + hashlib.sha1(key.encode()).hexdigest()[:8]
 
 
-def _settings(sc, trials, seed, objective, span) -> dict:
-    return {"fingerprint": fingerprint(sc), "trials": int(trials), "seed": int(seed), "objective": objective,
-            "span": span}
+def _settings(sc, trials, seed, objective, span, robust=0, spread=0.2) -> dict:
+    out = {"fingerprint": fingerprint(sc), "trials": int(trials), "seed": int(seed), "objective": objective,
+           "span": span}
+    if robust:                    # (absent for nominal tuning: the caches written before these keys stay valid)
+        out.update(robust=int(robust), spread=float(spread))
+    return out
 
 
 def tune_entry(sc: Scenario, folder, trials: int, seed: int, objective: str = "rms_e_final", span=None,
-               fresh: bool = False) -> dict:
+               fresh: bool = False, robust: int = 0, spread: float = 0.2) -> dict:
     """Tune ``sc`` into ``folder`` (resuming its journal unless ``fresh``) and return the cache entry:
-    the settings, ``gains`` ({"controller.k": value}), ``default_score``, ``tuned_score`` and ``note``."""
+    the settings, ``gains`` ({"controller.k": value}), ``default_score``, ``tuned_score`` and ``note``.
+    ``robust``, ``spread``: the Monte Carlo plants of :func:`frictionlab.tune.tune`'s robust objective."""
     folder = Path(folder)
-    entry = {**_settings(sc, trials, seed, objective, span), "gains": {}, "default_score": None,
+    entry = {**_settings(sc, trials, seed, objective, span, robust, spread), "gains": {}, "default_score": None,
              "tuned_score": None, "note": ""}
     try:
         knobs_of(sc)
@@ -90,13 +94,13 @@ def tune_entry(sc: Scenario, folder, trials: int, seed: int, objective: str = "r
         return entry
     if fresh and folder.exists():
         shutil.rmtree(folder)
-    res = tune(sc, folder, objective=objective, trials=trials, seed=seed, span=span,
+    res = tune(sc, folder, objective=objective, trials=trials, seed=seed, span=span, robust=robust, spread=spread,
                resume=(folder / DB_NAME).exists(), force=True)
     entry["gains"] = {f"controller.{k}": float(v) for k, v in res.best.items()}
     entry["default_score"] = res.default_score if math.isfinite(res.default_score) else None
     entry["tuned_score"] = res.best_score if math.isfinite(res.best_score) else None
-    if not all(t["nominal status"] == "ok" for t in res.table[1:]):
-        entry["note"] = f"no candidate of {res.trials} is ok; the best of them is kept"
+    if res.table[1]["nominal status"] != "ok" or res.table[1].get("Monte Carlo not ok"):
+        entry["note"] = f"no candidate of {res.trials} is ok{' on every plant' if robust else ''}; the best is kept"
     return entry
 
 
@@ -113,7 +117,7 @@ def _task(args):
 
 
 def tuned_gains(items, out, trials: int, seed: int = 0, jobs: int = 1, progress=None,
-                objective: str = "rms_e_final", span=None) -> tuple[dict, dict]:
+                objective: str = "rms_e_final", span=None, robust: int = 0, spread: float = 0.2) -> tuple[dict, dict]:
     """Tuned gains of every ``(key, scenario)`` of ``items``, from ``out/tuned_gains.json`` when
     valid (module docstring), else tuned (in ``jobs`` processes) and written there.
 
@@ -126,15 +130,16 @@ def tuned_gains(items, out, trials: int, seed: int = 0, jobs: int = 1, progress=
     cache = _load_cache(path)
     entries, todo, stats = {}, [], {"tuned": [], "reused": []}
     for key, sc in items:
-        want, have = _settings(sc, trials, seed, objective, span), cache.get(key)
+        want, have = _settings(sc, trials, seed, objective, span, robust, spread), cache.get(key)
         if isinstance(have, dict) and all(have.get(k) == v for k, v in want.items()):
             entries[key] = have
             stats["reused"].append(key)
             if progress:
                 progress(key)
             continue
-        same_run = isinstance(have, dict) and all(have.get(k) == want[k] for k in want if k != "trials")
-        todo.append((key, (sc, out / "tune" / _slug(key), trials, seed, objective, span, not same_run)))
+        same_run = isinstance(have, dict) and all(have.get(k) == want[k] for k in want if k != "trials") and \
+            all(k in want for k in ("robust", "spread") if k in have)
+        todo.append((key, (sc, out / "tune" / _slug(key), trials, seed, objective, span, not same_run, robust, spread)))
 
     def done(key, entry):
         entries[key] = cache[key] = entry
