@@ -134,11 +134,22 @@ def test_figure_has_one_line_per_design_per_chain_and_notes_the_left_out():
     assert len(set(map(tuple, colours.values()))) == 14              # distinct colours
     notes = [t.get_text() for ax in fig.axes for t in ax.texts]
     assert len(notes) == 2 and all("gone (diverged)" in t for t in notes)
-    # the title is inside the figure once drawn
+    _assert_inside(fig)
+    one = sr.make_figure([o for o in res if o.chain == "realistic"], which="default")   # one chain: narrower
+    assert len(one.axes) == 1 and len([ln for ln in one.axes[0].get_lines() if ln.get_gid()]) == 14
+    _assert_inside(one)
+    tuned = [sr.Outcome(**{**o.__dict__, "gains": "tuned"}) for o in res if o.chain == "realistic"]
+    _assert_inside(sr.make_figure(tuned, which="tuned"))
+
+
+def _assert_inside(fig):
+    """The title and the legend lie inside the figure once drawn (nothing clipped)."""
     fig.canvas.draw()
     r = fig.canvas.get_renderer()
-    box, title = fig.bbox, fig._suptitle.get_window_extent(r)
-    assert box.x0 <= title.x0 and title.x1 <= box.x1 and title.y1 <= box.y1
+    box = fig.bbox
+    for artist in (fig._suptitle, *fig.legends):
+        b = artist.get_window_extent(r)
+        assert box.x0 - 1 <= b.x0 and b.x1 <= box.x1 + 1 and box.y0 - 1 <= b.y0 and b.y1 <= box.y1 + 1, artist
 
 
 def test_colours_are_distinct_beyond_twenty():

@@ -419,9 +419,11 @@ def make_figure(results, discretization="implicit", which="default") -> Figure:
     chains = list(dict.fromkeys(o.chain for o in sel)) or ["ideal"]
     designs = list(dict.fromkeys(o.design for o in sel))
     colour = dict(zip(designs, _colours(len(designs))))
-    fig = Figure(figsize=(6.5 * len(chains), 6.0), layout="constrained")
+    width = max(10.0, 6.5 * len(chains))        # in: room for the title and a legend of every design
+    fig = Figure(figsize=(width, 6.5), layout="constrained")
     FigureCanvasAgg(fig)
     axes = fig.subplots(1, len(chains), squeeze=False)[0]
+    drawn = set()
     for ax, chain in zip(axes, chains):
         left_out = []
         for o in (o for o in sel if o.chain == chain):
@@ -430,6 +432,7 @@ def make_figure(results, discretization="implicit", which="default") -> Figure:
                 left_out.append(f"{label(o.design)} ({', '.join(sorted({s for _, _, s in o.points}))})")
                 continue
             ts, v, st = zip(*pts)
+            drawn.add(o.design)
             ax.loglog(ts, v, marker="o", ms=3, color=colour[o.design], label=label(o.design),
                       gid=f"{chain}:{o.design}")
             bad = [(t_, v_) for t_, v_, s_ in pts if s_ != "ok"]
@@ -448,12 +451,12 @@ def make_figure(results, discretization="implicit", which="default") -> Figure:
         if left_out:
             ax.text(0.0, -0.14, "not shown (no finished run): " + "; ".join(left_out), transform=ax.transAxes,
                     fontsize="x-small", va="top", wrap=True)
-    handles = [Line2D([], [], color=colour[d], marker="o", ms=3, label=label(d)) for d in designs]
+    handles = [Line2D([], [], color=colour[d], marker="o", ms=3, label=label(d)) for d in designs if d in drawn]
     handles += [Line2D([], [], ls="none", marker="x", color="k", label="run not ok"),
                 Line2D([], [], ls="none", marker="*", ms=9, color="k", label="largest passing $T_s$")]
-    fig.legend(handles=handles, loc="outside lower center", ncol=min(8, len(handles)), fontsize="small")
+    fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), int(width / 2.0)), fontsize="small")
     gains = "default gains" if which == "default" else "gains tuned at 1 kHz for each chain"
-    fig.suptitle(f"Sampled loop, {discretization} update, {gains}: tracking error vs sample period")
+    fig.suptitle(f"Sampled loop, {discretization} update, {gains}: tracking error vs sample period", wrap=True)
     return fig
 
 
