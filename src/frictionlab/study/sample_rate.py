@@ -27,9 +27,7 @@ import csv
 import functools
 import math
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
-from multiprocessing import get_context
 from pathlib import Path
 
 import sympy as sp
@@ -215,12 +213,10 @@ def _task(args):
 def _pool_map(tasks, jobs, progress):
     results = []
     if jobs > 1 and len(tasks) > 1:
-        with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn")) as ex:
-            futs = [ex.submit(_task, t) for t in tasks]
-            for f in as_completed(futs):
-                results.append(f.result())
-                if progress:
-                    progress(f"{results[-1].design} {results[-1].discretization} {results[-1].chain}")
+        for _, o in tuned_mod.pool_map(_task, tasks, jobs):
+            results.append(o)
+            if progress:
+                progress(f"{o.design} {o.discretization} {o.chain}")
     else:
         for t in tasks:
             results.append(_task(t))

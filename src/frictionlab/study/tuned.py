@@ -23,6 +23,7 @@ import json
 import math
 import re
 import shutil
+import signal
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from multiprocessing import get_context
 from pathlib import Path
@@ -116,6 +117,27 @@ def _task(args):
     return tune_entry(*args)
 
 
+def pool_map(fn, tasks, jobs: int):
+    """Yield ``(i, fn(tasks[i]))`` as each completes, in ``jobs`` spawned processes.  The workers
+    ignore SIGINT: Ctrl-C reaches the whole process group and only this process acts on it — it
+    terminates the workers and re-raises — so no worker prints a KeyboardInterrupt traceback (a
+    spawned worker spends seconds importing, where a SIGINT used to land).  The initializer is
+    ``signal.signal`` itself: unpickling a function of this module would import the heavy modules
+    (pandas, matplotlib, sympy) before it runs, with SIGINT still live."""
+    ex = ProcessPoolExecutor(jobs, mp_context=get_context("spawn"), initializer=signal.signal,
+                             initargs=(signal.SIGINT, signal.SIG_IGN))
+    try:
+        futs = {ex.submit(fn, t): i for i, t in enumerate(tasks)}
+        for f in as_completed(futs):
+            yield futs[f], f.result()
+    except BaseException:
+        for p in list((getattr(ex, "_processes", None) or {}).values()):
+            p.terminate()
+        ex.shutdown(wait=False, cancel_futures=True)
+        raise
+    ex.shutdown(wait=True)
+
+
 def tuned_gains(items, out, trials: int, seed: int = 0, jobs: int = 1, progress=None,
                 objective: str = "rms_e_final", span=None, robust: int = 0, spread: float = 0.2) -> tuple[dict, dict]:
     """Tuned gains of every ``(key, scenario)`` of ``items``, from ``out/tuned_gains.json`` when
@@ -149,10 +171,8 @@ def tuned_gains(items, out, trials: int, seed: int = 0, jobs: int = 1, progress=
             progress(key)
 
     if jobs > 1 and len(todo) > 1:
-        with ProcessPoolExecutor(jobs, mp_context=get_context("spawn")) as ex:
-            futs = {ex.submit(_task, args): key for key, args in todo}
-            for f in as_completed(futs):
-                done(futs[f], f.result())
+        for i, entry in pool_map(_task, [args for _, args in todo], jobs):
+            done(todo[i][0], entry)
     else:
         for key, args in todo:
             done(key, _task(args))
