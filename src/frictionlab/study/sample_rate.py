@@ -438,9 +438,7 @@ def make_figure(results, discretization="implicit", which="default") -> Figure:
                 ax.plot([o.ts_max], [o.rms_at_ts_max], ls="none", marker="*", ms=11, color=colour[o.design],
                         label="_largest passing")
         lo, hi = CHAINS[chain][1]
-        ax.set_xlim(lo / 1.5, hi * 1.5)
-        ax.set_xlabel("sample period $T_s$ (s)")
-        ax.set_ylabel("rms_e_final (m)")
+        ax.set(xlim=(lo / 1.5, hi * 1.5), xlabel="sample period $T_s$ (s)", ylabel="rms_e_final (m)")
         ax.set_title(f"{chain} chain" + (" (1 µm encoder, difference velocity, 32 N, 1-sample delay)"
                                           if chain == "realistic" else " (exact sensors)"), fontsize="medium")
         ax.grid(True, which="both", alpha=0.3)
