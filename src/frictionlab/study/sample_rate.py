@@ -3,7 +3,8 @@
 For every chapter controller and every baseline, under each discretization of
 :mod:`frictionlab.sim.sampled`, find the largest T_s at which the sampled loop
 
-* stays stable (no divergence, no solver failure), and
+* stays stable (no divergence, no solver failure) with a run whose verdict is ``ok``
+  (:mod:`frictionlab.sim.verdict`: not saturated, not unbounded), and
 * keeps rms_e_final within ``factor`` (2) × the design's own continuous-time rms_e_final,
 
 first with **ideal** sensors (exact x and ẋ, no limits) over T_s ∈ [1e-6, 1e-2] s, then with a
@@ -20,6 +21,12 @@ region is an interval [T_min, T_s,max], which the measured curves show.  Every e
 is kept for the figure (rms_e_final against T_s).  The horizon is ``t_end`` (default 4 s; the
 metric is the RMS over its last 2 s) — shorter than the scenarios' 10 s to keep 1 µs periods
 affordable.
+
+Designs are built-in names, scenario TOML files, or plugin controllers ``file.py:Name`` (run on
+:data:`PLUGIN_BASE`'s plant and trajectory).  With ``tuned`` (:func:`run_study`) every design is
+first tuned for each chain, discretization and period of :data:`TUNE_AT` by
+:func:`frictionlab.study.tuned.tuned_gains` (cached in the output folder) and the search repeated
+at the tuned gains.
 """
 from __future__ import annotations
 
