@@ -124,3 +124,15 @@ def test_fl_tune_is_the_tuner(plant):
     assert res.trials == 3 and res.best_score <= res.default_score
     from frictionlab.tune import knobs_of as k2      # the package keeps its names
     assert k2 is knobs_of
+
+
+def test_monte_carlo_plants_of_an_identified_axis_vary_around_its_mass_and_friction(tmp_path):
+    """A scenario with [plant] from = "axis.toml" has no plant.m of its own: the Monte Carlo
+    plants scale the identified mass and friction, not the 1 kg default."""
+    (tmp_path / "axis.toml").write_text('[plant]\nm = 3.0\n[friction]\nmodel = "coulomb_viscous"\nfc = 2.0\nfv = 5.0\n')
+    (tmp_path / "s.toml").write_text('[plant]\nfrom = "axis.toml"\n[controller]\ntype = "pd"\n'
+                                     '[simulation]\nt_end = 1.0\n')
+    plants = monte_carlo_plants(fl.scenario(tmp_path / "s.toml"), 6, 0.2, 3)
+    for key, nominal in (("plant.m", 3.0), ("friction.fc", 2.0), ("friction.fv", 5.0)):
+        f = np.array([p[key] / nominal for p in plants])
+        assert np.all((f >= 0.8) & (f <= 1.2)) and np.std(f) > 0.01, key

@@ -131,9 +131,13 @@ def monte_carlo_plants(sc: Scenario, n: int, spread: float, seed: int) -> list[d
     """``n`` plant overrides: plant.m and every numeric friction parameter times U(1 ± spread)."""
     if not (0 <= spread < 1):
         raise ConfigError(f"--spread must be in [0, 1), got {spread!r}")
+    setup = compile_scenario(sc)
     fr = {k: v for k, v in (sc.data.get("friction") or {}).items()
           if isinstance(v, (int, float)) and not isinstance(v, bool) and v != 0}
-    base = {"plant.m": float(sc.get("plant.m", 1.0)), **{f"friction.{k}": float(v) for k, v in fr.items()}}
+    if "from" in (sc.data.get("plant") or {}):     # an identified axis: its mass and friction live in the file
+        fr = {p.name: p.value[0] for p in setup.friction.params
+              if not p.is_vector and p.configurable and p.value[0] != 0} | fr
+    base = {"plant.m": float(setup.m), **{f"friction.{k}": float(v) for k, v in fr.items()}}
     rng = np.random.default_rng(seed)
     plants, tries = [], 0
     while len(plants) < n:
