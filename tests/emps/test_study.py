@@ -61,8 +61,9 @@ def test_monte_carlo_is_reproducible_and_controllers_keep_the_nominal_values(emp
     assert F.shape == (2, len(emps.MC_PARAMS)) and np.all((F >= 0.8) & (F <= 1.2))
     np.testing.assert_array_equal(F, emps.draw_factors(2, 5))
     a = emps.monte_carlo(["pd", "lugre-known"], 2, 5, emps_dir)
-    b = emps.monte_carlo(["pd", "lugre-known"], 2, 5, emps_dir)
+    b = emps.monte_carlo(["pd", "lugre-known"], 2, 5, emps_dir, jobs=2)      # in two worker processes
     assert [r["status"] for r in a] == ["ok"] * 4
+    assert [(r["design"], r["sample"]) for r in a] == [(r["design"], r["sample"]) for r in b]   # task order
     assert [r["rms_e"] for r in a] == [r["rms_e"] for r in b]
     assert [r["max_abs_e"] for r in a] == [r["max_abs_e"] for r in b]
     nominal = emps.run_design("lugre-known", emps_dir)

@@ -100,7 +100,7 @@ from ..scenarios.loader import Scenario
 from ..errors import ConfigError
 from ..controllers.registry import resolve
 from ..symbolic.builder import PlantInfo
-from .tuned import tuned_gains
+from .tuned import pool_map, tuned_gains
 import frictionlab as fl
 
 DATA_FILE, PULSES_FILE = "DATA_EMPS.mat", "DATA_EMPS_PULSES.mat"
@@ -537,21 +537,18 @@ def monte_carlo(designs, n: int, seed: int, data_dir=None, jobs: int = 1, progre
     d = str(find_data(data_dir))
     F = draw_factors(n, seed)
     tasks = [(des, d, j, F[j], (gains or {}).get(des)) for des in designs for j in range(n)]
-    rows = []
     if jobs > 1 and len(tasks) > 1:
-        import multiprocessing as mp
-        from concurrent.futures import ProcessPoolExecutor
-
-        with ProcessPoolExecutor(max_workers=jobs, mp_context=mp.get_context("spawn")) as ex:
-            for row in ex.map(_task, tasks, chunksize=max(1, len(tasks) // (8 * jobs))):
-                rows.append(row)
-                if progress:
-                    progress(f"{row['design']} #{row['sample']}")
-    else:
-        for t in tasks:
-            rows.append(_task(t))
+        done = {}
+        for i, row in pool_map(_task, tasks, jobs):      # workers that leave Ctrl-C to this process
+            done[i] = row
             if progress:
-                progress(f"{t[0]} #{t[2]}")
+                progress(f"{row['design']} #{row['sample']}")
+        return [done[i] for i in range(len(tasks))]     # in task order, whatever finished first
+    rows = []
+    for t in tasks:
+        rows.append(_task(t))
+        if progress:
+            progress(f"{t[0]} #{t[2]}")
     return rows
 
 
