@@ -21,7 +21,7 @@ from __future__ import annotations
 import math
 import numbers
 
-from .errors import ConfigError, FrictionlabError, short
+from .errors import ConfigError, FrictionlabError, reason, short
 
 #: largest integer an integer option may take (int64)
 INT64_MAX = 2 ** 63 - 1
@@ -312,7 +312,7 @@ def guarded(section: Section, what: str, build):
         raise ConfigError(f"[{section.name}]: the definition recursed without end") from None
     except Exception as exc:  # noqa: BLE001 - a definition's failure on a bad value is a config error
         raw = [k for k in section.used if k not in section.read and k in section.data]
-        msg = f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"[:120]
+        msg = reason(exc, 120)
         if raw:
             k = sorted(raw)[0]
             raise ConfigError(f"{section.key(k)} = {short(section.data[k])} is not valid here ({msg})") from None

@@ -13,7 +13,7 @@ import re
 
 import numpy as np
 
-from .errors import DataError
+from .errors import DataError, reason
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_.]*$")
 
@@ -26,7 +26,7 @@ def _read_mat(path: Path) -> dict[str, np.ndarray]:
     except NotImplementedError:
         raise DataError(f"{path}: MATLAB v7.3 (HDF5) files are not supported; save with -v7") from None
     except Exception as exc:  # scipy raises ValueError, TypeError, OSError... on corrupt files
-        raise DataError(f"{path}: cannot read MAT file ({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''})") from None
+        raise DataError(f"{path}: cannot read MAT file ({reason(exc, 1000)})") from None
     out = {}
     for k, v in raw.items():
         if k.startswith("__"):
@@ -52,7 +52,7 @@ def _read_csv(path: Path) -> dict[str, np.ndarray]:
     try:
         df = pd.read_csv(path, comment="#", skipinitialspace=True)
     except Exception as exc:  # EmptyDataError, ParserError, UnicodeDecodeError, OSError
-        raise DataError(f"{path}: cannot read CSV file ({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''})") from None
+        raise DataError(f"{path}: cannot read CSV file ({reason(exc, 1000)})") from None
     if df.shape[1] == 0 or df.shape[0] == 0:
         raise DataError(f"{path}: CSV file has no data rows")
     out = {}

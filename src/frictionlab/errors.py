@@ -96,6 +96,13 @@ class SolverError(FrictionlabError, RuntimeError):
                          + (f" — {hint}" if hint else ""))
 
 
+def reason(exc: BaseException, limit: int = 160) -> str:
+    """``"TypeName: first line of the message"`` of an exception, at most ``limit`` characters —
+    the cause a one-line error quotes from a library (scipy, numpy, pandas, the user's code)."""
+    text = str(exc)
+    return f"{type(exc).__name__}: {text.splitlines()[0] if text else ''}"[:limit]
+
+
 def short(v, limit: int = 60) -> str:
     """A short, plain repr of a configuration value for messages.
 

@@ -45,6 +45,7 @@ from numba import njit
 
 from .errors import ConfigError
 from .errors import DataError
+from .errors import reason
 from .datafiles import evaluate, read_variables
 
 KINDS = {"sine": 0, "constant": 1, "multisine": 2, "ramp": 3, "chirp": 4, "file": 5}
@@ -230,7 +231,7 @@ def spline_block(t, x, smoothing_hz: float | None = None, offset: float = 0.0, s
                 mid = 0.5 * (t[:-1] + t[1:])
                 c = np.column_stack([g(mid, 3) / 6.0, g(t[:-1], 2) / 2.0, g(t[:-1], 1), g(t[:-1])])
         except (FloatingPointError, ValueError, OverflowError, np.linalg.LinAlgError) as exc:
-            c, why = None, f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"[:120]
+            c, why = None, reason(exc, 120)
         else:
             why = "its coefficients are not finite"
         if c is None or not np.all(np.isfinite(c)):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.signal import butter, decimate, sosfiltfilt
 
-from ..errors import ParameterError
+from ..errors import ParameterError, reason
 
 #: scipy recommends IIR decimation stages of at most this factor
 _MAX_STAGE = 13
@@ -34,7 +34,7 @@ def lowpass_zero_phase(x, fs: float, cutoff_hz: float, order: int = 4) -> np.nda
         sos = butter(int(order), cutoff_hz, fs=fs, output="sos")
         out = sosfiltfilt(sos, np.asarray(x, dtype=float), axis=0)
     except (np.linalg.LinAlgError, ValueError) as exc:
-        out, why = None, f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"[:100]
+        out, why = None, reason(exc, 100)
     else:
         why = "its output is not finite"
     if out is None or not np.all(np.isfinite(out)):

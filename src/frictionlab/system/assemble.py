@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import FrictionlabError
+from ..errors import FrictionlabError, reason
 from ..plugins import defined_wrong, is_user_class
 from ..symbolic.builder import Definition
 from ..symbolic.codegen import build_module
@@ -151,7 +151,7 @@ def _compile_failure(exc: Exception, friction, controller):
     if isinstance(exc, RecursionError):
         why = "its expressions nest too deeply (RecursionError); fewer states or simpler terms"
     else:
-        why = f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"[:160]
+        why = reason(exc, 160)
     return defined_wrong(user[0], f"compiling the loop ({n} states) failed: {why}")
 
 
