@@ -22,7 +22,7 @@ def captured(monkeypatch):
 
 def _results(sp, rng):
     df = sp.inputs()
-    df["status"], df["error"] = "ok", ""
+    df["status"], df["message"] = "ok", ""
     for m in S.METRIC_UNITS:
         df[m] = rng.uniform(1e-3, 2e-3, len(df))
     df["tv_u"] = 5.0                                  # the same in every run

@@ -136,16 +136,79 @@ def test_bad_scheduler_is_one_line_and_starts_nothing(mc_spec, tmp_path, err, ad
     assert not out.exists()
 
 
-def test_sweep_of_ten_million_runs_is_refused_or_announced(tmp_path, err):
+def test_sweep_of_ten_million_runs_is_refused_with_its_estimate(tmp_path, err):
     spec = write_spec(tmp_path / "big.toml", 'scenario = "baseline/pd"\nsamples = 10000000\nseed = 1\n'
                       '[monte_carlo]\n"plant.m" = { dist = "uniform", rel = 0.1 }\n')
-    err(["sweep", spec, "--out", tmp_path / "big", "--workers", "1"], "10,000,000 runs", "--force")
+    line = err(["sweep", spec, "--out", tmp_path / "big", "--workers", "1"], "10,000,000 runs", "--force",
+               "results ≈", "GB", " h")
     assert not (tmp_path / "big").exists()
     from frictionlab.sweep import load_spec
 
+    sp = load_spec(spec)
+    e = runner_mod.estimate_sweep(sp, workers=8)
+    # 10^7 runs of 15 columns of 8 bytes plus a 64-byte message: 1.84 GB; hours even on 8 workers
+    assert e["memory_bytes"] == 10 ** 7 * (15 * 8 + 64) and e["seconds"] > runner_mod.SWEEP_REFUSE_SECONDS
+    with pytest.raises(ConfigError, match="--force runs it anyway") as exc:      # the API: a typed error
+        run_sweep(sp, tmp_path / "big", workers=8, progress=False)
+    assert "≈" in str(exc.value) and "results above 1 GB" in str(exc.value) and not (tmp_path / "big").exists()
     notes = []
-    e = runner_mod.check_sweep_budget(load_spec(spec), workers=8, announce=notes.append)
-    assert e["runs"] == 10 ** 7 and e["seconds"] > 3600 and len(notes) == 1 and "≈" in notes[0]
+    runner_mod.check_sweep_budget(sp, workers=8, force=True, announce=notes.append)    # forced: announced only
+    assert len(notes) == 1 and notes[0].startswith("sweep: 10,000,000 runs") and notes[0].endswith("(forced)")
+    assert line.count("≈") >= 2
+
+
+def test_unreachable_scheduler_is_reported_within_seconds(mc_spec, tmp_path, err):
+    t0 = time.perf_counter()
+    err(["sweep", mc_spec(n=2), "--out", tmp_path / "o", "--scheduler", "tcp://127.0.0.1:1"], "cannot connect",
+        "tcp://127.0.0.1:1")
+    assert time.perf_counter() - t0 < runner_mod.CONNECT_TIMEOUT_S + 3.0 and runner_mod.CONNECT_TIMEOUT_S <= 5
+    assert not (tmp_path / "o").exists()
+
+
+def test_the_driver_submits_a_few_tasks_at_a_time(client, mc_spec, tmp_path):
+    """Only the tasks in flight exist (3 per worker), however many runs the sweep has."""
+    in_flight = []
+    res = run_sweep(mc_spec(n=40, bs=1), tmp_path / "w", client=client, progress=False,
+                    on_batch=lambda df: in_flight.append(len(client.futures)))
+    assert res.complete and len(in_flight) == 40
+    # the tasks in flight, the one just finished and the scattered base scenario (40 + 1 before)
+    assert max(in_flight) <= runner_mod.IN_FLIGHT_PER_WORKER * 2 + 2
+
+
+def test_batch_sizes_follow_the_measured_run_cost():
+    nb = runner_mod.next_batch_size
+    assert nb(10_000, 2, [], 5e-3) == 32                 # before any run: a small first batch
+    assert nb(10_000, 2, [], 0.2) == 1                   # a slow estimate: one run per task
+    assert nb(10_000, 2, [0.01] * 50, 5e-3) == 100       # 1 s of work at 10 ms per run
+    assert nb(100_000, 2, [1e-5] * 50, 5e-3) == runner_mod.MAX_BATCH
+    assert nb(10_000, 2, [1e-5] * 50, 5e-3) == 1250       # a quarter of the rest per worker
+    assert nb(40, 2, [0.001] * 50, 5e-3) == 5            # the tail still spreads: 40 / (4 x 2)
+    assert nb(1, 2, [0.001], 5e-3) == 1
+
+
+def test_an_old_store_with_an_error_column_is_read_and_resumed(client, tmp_path):
+    """Sweeps written before the message column was renamed (issue 26) keep working."""
+    out = tmp_path / "old"
+    grid = {"scenario": "baseline/pd", "fixed": {"simulation.t_end": 0.5}, "batch_size": 2,
+            "grid": {"plant.m": [-1.0, 1.0, 1.2, 1.5]}}
+
+    def stop(df):
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(grid, out, client=client, progress=False, on_batch=stop)
+    (part,) = list((out / "runs").glob("part-*.parquet"))
+    old = pd.read_parquet(part).rename(columns={"message": "error"})
+    assert "plant.m" in old.set_index("run").loc[0, "error"]            # run 0: m = -1 is an error row
+    old.to_parquet(part, index=False)
+    res = run_sweep(grid, out, client=client, progress=False, resume=True)
+    df = res.results
+    assert res.ran == 2 and len(df) == 4 and "error" not in df.columns and "message" in df.columns
+    assert df.set_index("run").loc[0, "message"] == old.set_index("run").loc[0, "error"]
+    from frictionlab.sweep import summarize
+
+    _, counts = summarize(df.rename(columns={"message": "error"}), 4)   # an old results table
+    assert counts["error"] == 1 and "plant.m" in counts["reasons"][0][2]
 
 
 def test_cli_ctrl_c_ends_every_dask_process_with_one_line(tmp_path):

@@ -29,12 +29,12 @@ def test_small_monte_carlo_rows_and_files(client, mc_spec, tmp_path):
     df = res.results
     assert res.complete and res.ran == 12 and res.n_workers == 2 and res.batch_size == 3
     assert df["run"].tolist() == list(range(12))
-    assert list(df.columns[:7]) == ["run", *INPUTS, "status", "error"]
+    assert list(df.columns[:7]) == ["run", *INPUTS, "status", "message"]
     ok = df[df["status"] == "ok"]
     assert set(df["status"]) <= {"ok", "diverged", "solver_failed", "error"}
     assert len(ok) >= 10                                      # a few may violate fs >= fc
     assert not ok[list(METRIC_COLUMNS) + ["run_time_s"]].isna().any().any()
-    assert (ok["error"] == "").all() and (df.loc[df.status != "ok", "error"] != "").all()
+    assert (ok["message"] == "").all() and (df.loc[df.status != "ok", "message"] != "").all()
     assert len(list((out / "runs").glob("part-*.parquet"))) == 4
     assert pd.read_parquet(out / "results.parquet").equals(df)
     meta = json.loads((out / "spec.json").read_text())
@@ -49,7 +49,7 @@ def test_diverged_and_error_runs_are_recorded_not_fatal(client, tmp_path):
     st = dict(zip(zip(df["simulation.max_steps"], df["plant.m"]), df["status"]))
     assert st == {(100, -1.0): "error", (100, 1.0): "solver_failed", (100, 1.2): "solver_failed",
                   (50000, -1.0): "error", (50000, 1.0): "ok", (50000, 1.2): "ok"}
-    err = df.set_index("run")["error"]
+    err = df.set_index("run")["message"]
     assert "plant.m" in err[0] and "-1.0" in err[0]
     assert "solver failed" in err[1] and "step budget" in err[1]
     table, counts = summarize(df, 6)

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..controllers.api import Controller
 from ..errors import ConfigError, DataError, DivergenceError, short
 from ..outpath import check_output
 from ..trajectories import desired_grid
@@ -252,6 +253,32 @@ def controller_params(d) -> dict:
     return out
 
 
+def _metrics_verdict(setup, t, e, xd, U, tv_u, window):
+    """The metrics (:func:`~frictionlab.sim.metrics.compute_metrics`) and the verdict of a run."""
+    metrics = compute_metrics(t, e, U, final_window=window, tv_u=tv_u)
+    status, why = verdict(t, e, xd, U, setup.chain["u_max"], window,
+                          **{k: setup.sim.get(k, v) for k, v in VERDICT_DEFAULTS.items()})
+    return metrics, status, why
+
+
+def run_metrics(setup, t, Y, U, FF, tv_u=None, extra=None) -> tuple[dict, str, str]:
+    """``(metrics, status, status_message)`` of a run, as :func:`make_result` gives them, without
+    building its channels (a sweep keeps only these): the same arrays reach the same functions,
+    so the numbers are the same bit for bit.  A run with a non-finite value, or whose controller
+    derives channels of its own, goes through :func:`make_result` (which raises the same
+    DivergenceError naming the channel)."""
+    arrays = (Y, U, FF, *((extra or {}).values()))
+    own = type(setup.controller_obj).channels is not Controller.channels
+    D = None if own else desired_grid(setup.traj_kind, setup.traj_params, np.asarray(t, dtype=np.float64))
+    lam = error_filter(setup.controller)
+    e = None if D is None else Y[:, 0] - D[:, 0]
+    derived = () if D is None else (D, e, Y[:, 1] - D[:, 1]) if lam is None else (D, e, (Y[:, 1] - D[:, 1]) + lam * e)
+    if own or not all(np.all(np.isfinite(a)) for a in (*arrays, *derived)):
+        res = make_result(setup, t, Y, U, FF, tv_u=tv_u, extra=extra)
+        return res.metrics, res.info["status"], res.info["status_message"]
+    return _metrics_verdict(setup, t, e, D[:, 0], U, tv_u, setup.sim.get("metric_window", 2.0))
+
+
 def make_result(setup, t, Y, U, FF, tv_u=None, extra=None) -> Result:
     """The Result of a run of ``setup`` (a validated scenario): the state channels of ``Y``, the
     desired trajectory, e, ė, r (when the controller filters its error, (3.4)), u and F on the
@@ -276,9 +303,7 @@ def make_result(setup, t, Y, U, FF, tv_u=None, extra=None) -> Result:
             bad = int(np.argmax(~np.isfinite(a)))
             raise DivergenceError(t[bad], bad, k, float(a[bad]))
     window = setup.sim.get("metric_window", 2.0)
-    metrics = compute_metrics(t, e, U, final_window=window, tv_u=tv_u)
-    status, why = verdict(t, e, xd, U, setup.chain["u_max"], window,
-                          **{k: setup.sim.get(k, v) for k, v in VERDICT_DEFAULTS.items()})
+    metrics, status, why = _metrics_verdict(setup, t, e, xd, U, tv_u, window)
     units = {**CHANNEL_UNITS, **{st.name: st.unit for st in (*setup.friction.states, *setup.controller.states)}}
     info = {"scenario": setup.name, "controller": setup.controller.type,
             "controller_params": controller_params(setup.controller), "friction": setup.friction.type,

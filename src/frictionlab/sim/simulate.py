@@ -16,7 +16,7 @@ from . import budget
 from .budget import forcing
 from .ffi import outputs_once, rhs_once
 from .reference import simulate_reference
-from .result import Result, make_result
+from .result import Result, make_result, run_metrics
 from .run import kernels, run_kernel
 from .steppers import stats
 
@@ -133,7 +133,27 @@ def _integrator(s):
     return s["integrator"]
 
 
-def _simulate_engine(setup: Setup) -> Result:
+def simulate_metrics(sc: Scenario) -> tuple[dict, str, str]:
+    """``(metrics, status, status_message)`` of ``simulate(sc)`` without building its Result (no
+    channels): what a sweep keeps of a run, the same numbers bit for bit
+    (:func:`~frictionlab.sim.result.run_metrics`).  Raises as :func:`simulate` does; the budget
+    check follows the caller's :func:`~frictionlab.sim.budget.forcing`."""
+    setup = compile_scenario(sc)
+    budget.check(setup, False, None)
+    if setup.sim["solver"] == "reference":
+        res = simulate_reference(setup)
+        return res.metrics, res.status, res.info.get("status_message", "")
+    ro = _run_engine(setup)[0]
+    st = ro.stats
+    metrics, status, why = run_metrics(setup, ro.t, ro.Y, ro.output("u"), ro.output("F"), tv_u=st[stats.ST_TV],
+                                       extra=ro.extra)
+    metrics.update(wall_time_s=ro.wall, steps=int(st[stats.ST_ACCEPTED]), rejected_steps=int(st[stats.ST_REJECTED]))
+    return metrics, status, why
+
+
+def _run_engine(setup: Setup):
+    """Compile (first time in the process: warm up) and run the engine; a failed run raises.
+    Returns ``(RunOutput, System, compile_s, gen_s)``."""
     s = setup.sim
     t0 = time.perf_counter()
     sysm = setup_system(setup)
@@ -157,6 +177,14 @@ def _simulate_engine(setup: Setup) -> Result:
     if ro.status != stats.OK:
         _raise_failure(setup, ro.status, ro.bad, ro.t_fail, int(st[stats.ST_ACCEPTED]),
                        ro.Y[min(ro.n_rec, len(ro.Y) - 1)])
+    return ro, sysm, compile_s, gen_s
+
+
+def _simulate_engine(setup: Setup) -> Result:
+    s = setup.sim
+    ro, sysm, compile_s, gen_s = _run_engine(setup)
+    key = (s["loop"], _integrator(s))
+    st = ro.stats
     res = make_result(setup, ro.t, ro.Y, ro.output("u"), ro.output("F"), tv_u=st[stats.ST_TV], extra=ro.extra)
     res.metrics.update(wall_time_s=ro.wall, steps=int(st[stats.ST_ACCEPTED]), rejected_steps=int(st[stats.ST_REJECTED]))
     if st[stats.ST_NEWTON_RHS] > 0:

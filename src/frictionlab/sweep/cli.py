@@ -1,9 +1,13 @@
 """``frictionlab sweep SPEC.toml --out DIR``: run a grid or Monte Carlo sweep on Dask."""
 from __future__ import annotations
 
+import signal
 import sys
+import threading
+from contextlib import contextmanager
 
 from ..errors import ConfigError
+from . import runner
 from .runner import check_scheduler
 from .runner import run_sweep
 from .spec import load_spec
@@ -53,9 +57,17 @@ def _cmd_sweep(args) -> int:
     # Ctrl-C from here on: the rows written so far are kept; say how to continue
     args.interrupt_note = (" — the finished runs are saved; run the same command with --resume to continue"
                            if not args.resume else " — the finished runs are saved; run it again to continue")
-    outcome = run_sweep(spec, args.out, resume=args.resume, scheduler=args.scheduler,
-                        workers=args.workers, batch_size=args.batch_size,
-                        progress=not args.no_progress, force=args.force, announce=_announce)
+    term = {"got": False}
+    try:
+        with _sigterm_like_sigint(term):
+            outcome = run_sweep(spec, args.out, resume=args.resume, scheduler=args.scheduler,
+                                workers=args.workers, batch_size=args.batch_size,
+                                progress=not args.no_progress, force=args.force, announce=_announce)
+    except KeyboardInterrupt:
+        if not term["got"]:
+            raise
+        print(f"frictionlab: terminated{args.interrupt_note}", file=sys.stderr)
+        return TERMINATED_EXIT
     table, counts = summarize(outcome.results, outcome.n_runs)
     write_summary(table, counts, outcome.out)
     console = Console() if sys.stdout.isatty() else Console(width=120)
@@ -71,6 +83,35 @@ def _cmd_sweep(args) -> int:
               f"{outcome.task_errors[0]}); run again with --resume", file=sys.stderr)
         return 1
     return 0
+
+
+#: exit status after SIGTERM (128 + 15, as a shell reports a process ended by the signal)
+TERMINATED_EXIT = 143
+
+
+@contextmanager
+def _sigterm_like_sigint(term: dict):
+    """While the sweep runs, SIGTERM (``kill``, a batch system's time limit) ends it as Ctrl-C does:
+    the loop stops, the tasks in flight are cancelled, the cluster is closed (no child survives, no
+    leaked semaphore) and the finished rows stay for ``--resume``; ``term["got"]`` says it came.
+    A second SIGTERM during that clean-up is ignored."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def on_term(signum, frame):
+        if term["got"]:
+            return
+        term["got"] = True
+        runner._STOP[0] = True
+        raise KeyboardInterrupt
+
+    old = signal.signal(signal.SIGTERM, on_term)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
+        runner._STOP[0] = False
 
 
 def _announce(text: str) -> None:

@@ -2,8 +2,11 @@
 
 The driver generates every run's inputs up front, skips the run indices already recorded in
 ``DIR/runs/`` and submits the rest in batches (a task runs a list of runs and returns their
-rows).  As each task finishes its rows are written at once, so a kill loses at most the
-batches in flight — which ``resume=True`` runs again.  A run that diverges or fails is a row
+rows), a few tasks per worker at a time: the next task is submitted as one finishes, so the
+driver never plans more than the tasks in flight.  Batches are sized from the measured cost of
+the runs (about :data:`TASK_SECONDS` of work each) unless a batch size is given.  As each task
+finishes its rows are written at once, so a kill loses at most the batches in flight — which
+``resume=True`` runs again.  A run that diverges or fails is a row
 with ``status`` ``diverged`` / ``solver_failed`` / ``error`` and its message; it never stops the sweep.
 """
 from __future__ import annotations
@@ -26,7 +29,7 @@ from ..sim.budget import forced
 from ..sim.verdict import STATUSES as VERDICT_STATUSES
 from .spec import SweepSpec, load_spec
 from .store import SweepStore
-from ..sim.simulate import simulate
+from ..sim.simulate import simulate, simulate_metrics
 from ..sim.budget import forcing
 from ..outpath import check_output
 from ..scenarios.loader import compile_scenario
@@ -50,8 +53,12 @@ def auto_batch_size(n_runs: int, n_workers: int) -> int:
     return int(max(1, min(MAX_AUTO_BATCH, math.ceil(n_runs / (8 * max(1, n_workers))))))
 
 
-def run_one(base, overrides: dict) -> dict:
-    """Simulate ``base`` with ``overrides``; return ``status``, ``error`` and the metrics.
+def run_one(base, overrides: dict, full: bool = False) -> dict:
+    """Simulate ``base`` with ``overrides``; return ``status``, ``message`` and the metrics.
+
+    The metrics come from :func:`~frictionlab.sim.simulate.simulate_metrics` (no Result is
+    built: a sweep keeps only metrics), the same numbers bit for bit as ``simulate(...).metrics``
+    — which ``full=True`` uses instead.
 
     Never raises for a run's own failure: a :class:`~frictionlab.errors.DivergenceError` gives
     ``status = "diverged"`` (the solution blew up), a :class:`~frictionlab.errors.SolverError`
@@ -61,24 +68,29 @@ def run_one(base, overrides: dict) -> dict:
     """
 
     try:
-        res = simulate(base.with_overrides(overrides))
+        sc = base.with_overrides(overrides)
+        if full:
+            res = simulate(sc)
+            metrics, status, why = res.metrics, res.status, res.info.get("status_message", "")
+        else:
+            metrics, status, why = simulate_metrics(sc)
     except DivergenceError as exc:
-        return {"status": "diverged", "error": str(exc)}
+        return {"status": "diverged", "message": str(exc)}
     except SolverError as exc:
-        return {"status": "solver_failed", "error": str(exc)}
+        return {"status": "solver_failed", "message": str(exc)}
     except FrictionlabError as exc:
-        return {"status": "error", "error": f"{type(exc).__name__}: {exc}"}
+        return {"status": "error", "message": f"{type(exc).__name__}: {exc}"}
     except Exception as exc:  # noqa: BLE001 - a run's failure is data, not a crash of the sweep
         last = traceback.extract_tb(exc.__traceback__)[-1:]
         where = f" ({last[0].filename.rsplit('/', 1)[-1]}:{last[0].lineno})" if last else ""
-        return {"status": "error", "error": f"{type(exc).__name__}: {exc}{where}"}
-    row = {"status": res.status, "error": res.info.get("status_message", "")}   # the verdict (sim/verdict.py)
-    for k, v in res.metrics.items():
+        return {"status": "error", "message": f"{type(exc).__name__}: {exc}{where}"}
+    row = {"status": status, "message": why}   # the verdict (sim/verdict.py)
+    for k, v in metrics.items():
         if isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool):
             row[k] = float(v)
     bad = [k for k in METRIC_COLUMNS if not math.isfinite(row.get(k, math.nan))]
     if bad:
-        return {"status": "error", "error": f"metric {bad[0]} is {row.get(bad[0], 'missing')} for an ok run"}
+        return {"status": "error", "message": f"metric {bad[0]} is {row.get(bad[0], 'missing')} for an ok run"}
     return row
 
 
@@ -102,7 +114,7 @@ def run_batch(base, keys: tuple, batch: list, run_fn=None, force: bool = False) 
     Returns
     -------
     list of dict
-        One row per run: ``run``, the inputs, ``status``, ``error``, metrics, ``run_time_s``
+        One row per run: ``run``, the inputs, ``status``, ``message``, metrics, ``run_time_s``
         (wall time of the whole run, including applying the overrides).
     """
 
@@ -124,12 +136,12 @@ def rows_frame(rows: list[dict], keys: tuple) -> pd.DataFrame:
     for m in METRIC_COLUMNS:
         if m not in df:
             df[m] = np.nan
-    front = ["run", *keys, "status", "error", *METRIC_COLUMNS, "run_time_s"]
+    front = list(_front(keys))
     rest = [c for c in df.columns if c not in front]
     df["run"] = df["run"].astype("int64")
-    df["error"] = df["error"].fillna("").astype(str)
+    df["message"] = (df["message"] if "message" in df else pd.Series("", index=df.index)).fillna("").astype(str)
     for c in (*METRIC_COLUMNS, *rest):
-        if c not in keys and c not in ("status", "error"):
+        if c not in keys and c not in ("status", "message"):
             df[c] = df[c].astype("float64")
     return df[front + rest]
 
@@ -170,8 +182,9 @@ class SweepOutcome:
         return len(self.results) == self.n_runs and self.lost == 0
 
 
-#: seconds to wait for an existing scheduler
-CONNECT_TIMEOUT_S = 15.0
+#: seconds to wait for an existing scheduler (a scheduler that answers at all does within a second;
+#: nothing listening is refused at once, and distributed retries until this timeout)
+CONNECT_TIMEOUT_S = 3.0
 #: accepted ``--scheduler`` addresses: protocol://host[:port]
 _SCHEDULER = re.compile(r"^(tcp|tls|inproc|ucx|ws|wss)://(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.\-]+)(:(\d+))?/?$")
 
@@ -356,8 +369,8 @@ def run_sweep(spec, out, *, resume: bool = False, client=None, scheduler: str | 
         check_output(out, "dir", "--out")
         if scheduler is not None:
             check_scheduler(scheduler)
-        check_sweep_budget(sp, workers or (None if scheduler is not None or client else os.cpu_count()), force,
-                           announce)
+        est = check_sweep_budget(sp, workers or (None if scheduler is not None or client else os.cpu_count()), force,
+                                 announce)
         inputs = sp.inputs()
         store = SweepStore(out)
         bs_given = batch_size or sp.batch_size
@@ -366,55 +379,131 @@ def run_sweep(spec, out, *, resume: bool = False, client=None, scheduler: str | 
         with store.session(sp, inputs, resume, note=announce):
             done = store.done_runs(inputs, note=announce)
             todo = inputs[~inputs["run"].isin(done)]
-            keys = sp.keys
-            ran = lost = 0
-            task_errors = []
+            del inputs
+            run = dict(ran=0, lost=0, task_errors=[], nw=0, bs=bs_given or 0)
             t_start = time.perf_counter()
-            nw, bs = 0, bs_given or 0
             if len(todo):
-                items = list(zip(todo["run"].tolist(), todo[list(keys)].itertuples(index=False, name=None)))
                 with dask_client(scheduler, workers, client) as c:
-                    import distributed
-
-                    nw = _n_workers(c)
-                    bs = bs_given or auto_batch_size(len(items), nw)
-                    batches = [items[i:i + bs] for i in range(0, len(items), bs)]
-                    base_f = c.scatter(sp.base, broadcast=True, hash=False)
                     t_start = time.perf_counter()
-                    futs = {c.submit(run_batch, base_f, keys, b, run_fn, forced(), pure=False): b for b in batches}
-                    with _progress(progress, len(inputs), len(done), _failed_so_far(store, done)) as bar:
-                        try:
-                            for fut in distributed.as_completed(list(futs)):
-                                if interrupt.requested():   # a Ctrl-C lost in a finalizer
-                                    raise KeyboardInterrupt
-                                batch = futs.pop(fut)
-                                try:
-                                    rows = fut.result()
-                                except Exception as exc:  # noqa: BLE001 - the task itself failed
-                                    lost += len(batch)
-                                    task_errors.append(f"{type(exc).__name__}: {exc}")
-                                    bar(len(batch), 0, lost=len(batch))
-                                    continue
-                                df = rows_frame(rows, keys)
-                                store.write_part(df)
-                                ran += len(df)
-                                bar(len(df), int((df["status"] != "ok").sum()))
-                                if on_batch is not None:
-                                    on_batch(df)
-                        finally:
-                            with _quiet_distributed():
-                                for f in futs:
-                                    f.cancel()
+                    _execute(c, sp, todo, store, run, bs_given, est["per_run_s"], run_fn, progress,
+                             (len(done), _failed_so_far(store, done)), on_batch)
             elapsed = time.perf_counter() - t_start
-            results = store.consolidate(["run", *keys, "status", "error", *METRIC_COLUMNS, "run_time_s"])
-    return SweepOutcome(out=Path(out), results=results, n_runs=sp.n_runs, ran=ran, lost=lost,
-                        elapsed_s=elapsed, batch_size=bs, n_workers=nw, task_errors=task_errors)
+            results = store.consolidate(list(_front(sp.keys)))
+    return SweepOutcome(out=Path(out), results=results, n_runs=sp.n_runs, ran=run["ran"], lost=run["lost"],
+                        elapsed_s=elapsed, batch_size=run["bs"], n_workers=run["nw"], task_errors=run["task_errors"])
+
+
+#: seconds of work per task that automatic batches aim at (Dask's ~1–3 ms per task is then
+#: negligible, and a kill loses about this much work per worker)
+TASK_SECONDS = 1.0
+#: tasks in flight per worker (one running, the next ones queued on it: no idle gap between tasks)
+IN_FLIGHT_PER_WORKER = 3
+
+
+def _execute(c, sp, todo, store, run, bs_given, per_run_est, run_fn, progress, before, on_batch) -> None:
+    """Submit the runs of ``todo`` a few tasks at a time (:data:`IN_FLIGHT_PER_WORKER` per worker),
+    write each finished batch at once, update ``run`` (ran, lost, task_errors, nw, bs).
+
+    Only the tasks in flight exist at any moment, so the driver's memory and its planning time do
+    not grow with the sweep; an interrupt cancels those few tasks.  Without a given batch size
+    the batches are sized from the measured cost of the runs so far (:func:`next_batch_size`)."""
+    import distributed
+
+    nw = run["nw"] = _n_workers(c)
+    keys = sp.keys
+    runs_idx = todo["run"].to_numpy()
+    values = todo[list(keys)]
+    n_todo = len(runs_idx)
+    times: list[float] = []
+    state = {"next": 0}
+
+    def next_batch():
+        i = state["next"]
+        if i >= n_todo:
+            return None
+        bs = bs_given or next_batch_size(n_todo - i, nw, times, per_run_est)
+        run["bs"] = bs
+        state["next"] = i + bs
+        return list(zip(runs_idx[i:i + bs].tolist(), values.iloc[i:i + bs].itertuples(index=False, name=None)))
+
+    base_f = c.scatter(sp.base, broadcast=True, hash=False)
+    futs = {}
+
+    def submit(ac):
+        b = next_batch()
+        if b is not None:
+            f = c.submit(run_batch, base_f, keys, b, run_fn, forced(), pure=False)
+            futs[f] = b
+            ac.add(f)
+
+    ac = distributed.as_completed([])
+    with _progress(progress, sp.n_runs, *before) as bar:
+        try:
+            for _ in range(IN_FLIGHT_PER_WORKER * nw):
+                submit(ac)
+            for fut in ac:
+                if interrupt.requested() or _STOP[0]:   # a Ctrl-C / SIGTERM lost in a finalizer
+                    raise KeyboardInterrupt
+                batch = futs.pop(fut)
+                try:
+                    rows = fut.result()
+                except Exception as exc:  # noqa: BLE001 - the task itself failed
+                    run["lost"] += len(batch)
+                    run["task_errors"].append(f"{type(exc).__name__}: {exc}")
+                    bar(len(batch), 0, lost=len(batch))
+                    submit(ac)
+                    continue
+                submit(ac)                              # the next task first: the worker never waits for the driver
+                df = rows_frame(rows, keys)
+                store.write_part(df)
+                times.extend(df["run_time_s"].tolist()[-64:])
+                run["ran"] += len(df)
+                bar(len(df), int((df["status"] != "ok").sum()))
+                if on_batch is not None:
+                    on_batch(df)
+        finally:
+            with _quiet_distributed():
+                try:
+                    if futs:
+                        c.cancel(list(futs), force=True)
+                except Exception:  # noqa: BLE001 - a closing or closed client: nothing left to cancel
+                    pass
+                futs.clear()
+
+
+#: set by the CLI's SIGTERM handler (:func:`frictionlab.sweep.cli`): the loop stops like on Ctrl-C
+_STOP = [False]
+#: automatic batches hold at most this many runs
+MAX_BATCH = 2000
+
+
+def next_batch_size(remaining: int, n_workers: int, times: list, per_run_est: float) -> int:
+    """Runs in the next task: :data:`TASK_SECONDS` of work at the median measured run time of
+    the last runs (``times``, s) — before any has finished, a first small batch of
+    :func:`auto_batch_size` capped by the estimate ``per_run_est`` (s) —, and never more than a
+    quarter of the remaining runs per worker (so the last tasks still spread over the workers)."""
+    if times:
+        per = float(np.median(times[-256:]))
+        bs = int(TASK_SECONDS / max(per, 1e-6))
+    else:
+        bs = min(auto_batch_size(remaining, n_workers), int(0.25 * TASK_SECONDS / max(per_run_est, 1e-6)))
+    tail = math.ceil(remaining / (4 * max(1, n_workers)))
+    return int(max(1, min(bs, MAX_BATCH, tail, remaining)))
+
+
+def _front(keys) -> tuple:
+    return ("run", *keys, "status", "message", *METRIC_COLUMNS, "run_time_s")
 
 
 #: fallback per-run cost (s) when the estimate knows nothing better: Dask + overrides + metrics
 RUN_OVERHEAD_S = 2e-3
-#: a sweep is refused (unless forced) above this estimated wall time, s
-SWEEP_REFUSE_SECONDS = 24 * 3600.0
+#: a sweep is refused (unless forced) above this estimated wall time, s (the limit of one run,
+#: :data:`frictionlab.sim.budget.REFUSE_SECONDS`)
+SWEEP_REFUSE_SECONDS = budget.REFUSE_SECONDS
+#: ... or above this estimated memory of its results table, bytes (the driver holds the whole table
+#: once, when it writes results.parquet and the summary at the end; while the runs go on it holds
+#: only the tasks in flight)
+SWEEP_REFUSE_BYTES = 1.0e9
 #: bytes per result cell (inputs, metrics, status) and per error message
 _CELL_BYTES, _ERROR_BYTES = 8, 64
 
@@ -433,8 +522,9 @@ def estimate_sweep(sp: SweepSpec, workers: int | None = None) -> dict:
 
 
 def check_sweep_budget(sp: SweepSpec, workers=None, force: bool = False, announce=None) -> dict:
-    """Refuse (unless forced) a sweep estimated above a day of wall time or 4 GB of results;
-    announce one above a minute."""
+    """Refuse (unless forced) a sweep estimated above :data:`SWEEP_REFUSE_SECONDS` of wall time or
+    :data:`SWEEP_REFUSE_BYTES` of results — a :class:`~frictionlab.errors.ConfigError` whose
+    message is the estimate (time and memory) —; announce one above a minute."""
 
     e = estimate_sweep(sp, workers)
     per = e["per_run_s"]
@@ -444,8 +534,8 @@ def check_sweep_budget(sp: SweepSpec, workers=None, force: bool = False, announc
     over = []
     if e["seconds"] > SWEEP_REFUSE_SECONDS:
         over.append(f"longer than {budget.human_time(SWEEP_REFUSE_SECONDS)}; use fewer samples / grid points or more workers")
-    if e["memory_bytes"] > budget.REFUSE_BYTES:
-        over.append(f"results above {budget.human_bytes(budget.REFUSE_BYTES)}; split the sweep")
+    if e["memory_bytes"] > SWEEP_REFUSE_BYTES:
+        over.append(f"results above {budget.human_bytes(SWEEP_REFUSE_BYTES)}; split the sweep")
     if over and not (force or budget.forced()):
         raise ConfigError(f"{text} — {'; '.join(over)}; --force runs it anyway")
     if announce is not None and (over or e["seconds"] > budget.ANNOUNCE_SECONDS):

@@ -286,7 +286,7 @@ class SweepStore:
                 p.rename(p.with_suffix(".corrupt"))
         if not frames:
             return pd.DataFrame({"run": pd.Series([], dtype="int64")})
-        df = pd.concat(frames, ignore_index=True)
+        df = pd.concat([_renamed(f) for f in frames], ignore_index=True)
         return df.drop_duplicates("run", keep="first").sort_values("run", kind="stable").reset_index(drop=True)
 
     def done_runs(self, inputs: pd.DataFrame | None = None, note=None) -> set[int]:
@@ -325,6 +325,13 @@ class SweepStore:
             df = df[[c for c in columns if c in df.columns] + [c for c in df.columns if c not in columns]]
         _atomic_write_parquet(df, self.out / RESULTS_FILE)
         return df
+
+
+def _renamed(df: pd.DataFrame) -> pd.DataFrame:
+    """A part written before the message column was renamed: its ``error`` column is the ``message``."""
+    if "error" in df.columns and "message" not in df.columns:
+        return df.rename(columns={"error": "message"})
+    return df
 
 
 def _same(a, b) -> bool:

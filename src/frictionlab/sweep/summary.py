@@ -57,11 +57,12 @@ def summarize(results: pd.DataFrame, n_runs: int | None = None) -> tuple[pd.Data
 
 def _reasons(results: pd.DataFrame, status) -> list[tuple[str, int, str]]:
     """(status, count, the most frequent message) of every status but ``ok``, most frequent first."""
-    if "error" not in results:
+    col = "message" if "message" in results else "error" if "error" in results else None   # "error": a table of an older sweep
+    if col is None:
         return []
     out = []
     for s in STATUSES[1:]:
-        msgs = results.loc[status == s, "error"].astype(str)
+        msgs = results.loc[status == s, col].astype(str)
         if len(msgs):
             out.append((s, int(len(msgs)), str(msgs.str.slice(0, 160).mode().iloc[0])))
     return sorted(out, key=lambda r: -r[1])
