@@ -211,9 +211,15 @@ def test_an_old_store_with_an_error_column_is_read_and_resumed(client, tmp_path)
     assert counts["error"] == 1 and "plant.m" in counts["reasons"][0][2]
 
 
-def test_cli_ctrl_c_ends_every_dask_process_with_one_line(tmp_path):
-    spec = write_spec(tmp_path / "mc.toml", 'scenario = "baseline/pd"\nsamples = 3000\nseed = 3\nbatch_size = 2\n'
-                      '[fixed]\n"simulation.t_end" = 10.0\n[monte_carlo]\n"friction.fs" = { dist = "uniform", rel = 0.3 }\n')
+NOTE = " — the finished runs are saved; run the same command with --resume to continue"
+
+
+def _signalled_sweep(tmp_path, sig, to_group=True, samples=3000, extra=()):
+    """Start `frictionlab sweep` in its own session, send ``sig`` once 3 parts exist; return
+    (exit code, stderr lines, seconds from the signal to the exit, the folder, the spec)."""
+    spec = write_spec(tmp_path / "mc.toml", f'scenario = "baseline/pd"\nsamples = {samples}\nseed = 3\n'
+                      + ('batch_size = 2\n' if samples <= 3000 else '')
+                      + '[fixed]\n"simulation.t_end" = 10.0\n[monte_carlo]\n"friction.fs" = { dist = "uniform", rel = 0.3 }\n')
     out = tmp_path / "o"
     busy = socket.socket()
     try:  # hold the default dashboard port: the sweep must not warn about it
@@ -222,32 +228,66 @@ def test_cli_ctrl_c_ends_every_dask_process_with_one_line(tmp_path):
     except OSError:
         pass
     cmd = [sys.executable, "-m", "frictionlab.cli", "sweep", str(spec), "--out", str(out), "--workers", "2",
-           "--no-progress", "--no-figures"]
+           "--no-progress", "--no-figures", *extra]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=ENV, start_new_session=True)
     try:
         t0 = time.time()
         while len(list((out / "runs").glob("part-*.parquet"))) < 3:
             assert proc.poll() is None, proc.stderr.read().decode()
-            assert time.time() - t0 < 120
+            assert time.time() - t0 < 180
             time.sleep(0.05)
-        os.killpg(proc.pid, signal.SIGINT)                     # what Ctrl-C in a terminal does
+        t_sig = time.time()
+        if to_group:
+            os.killpg(proc.pid, sig)                     # what Ctrl-C in a terminal does
+        else:
+            os.kill(proc.pid, sig)                       # what `kill PID` or a batch system's limit does
         _, err = proc.communicate(timeout=60)
+        dt = time.time() - t_sig
     finally:
         busy.close()
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
-    lines = err.decode().strip().splitlines()
-    assert proc.returncode == 130, err.decode()
-    assert lines == ["frictionlab: interrupted — the finished runs are saved; run the same command with --resume "
-                     "to continue"], err.decode()
     left = []
     for _ in range(50):  # every process of the sweep's session is gone within a few seconds
-        ps = subprocess.run(["ps", "-eo", "sid=,pid=,args="], capture_output=True, text=True).stdout.splitlines()
+        ps = subprocess.run(["ps", "-eo", "sid=,pid=,stat=,args="], capture_output=True, text=True).stdout.splitlines()
         left = [line for line in ps if line.split()[0] == str(proc.pid)]
         if not left:
             break
         time.sleep(0.2)
     assert not left, f"processes of the sweep outlived it: {left}"
     assert not (out / "sweep.lock").exists()
-    done = len(pd.concat([pd.read_parquet(p) for p in (out / "runs").glob("part-*.parquet")]))
-    assert 0 < done < 3000
+    return proc.returncode, err.decode().strip().splitlines(), dt, out, spec
+
+
+def _rows(out):
+    return pd.concat([pd.read_parquet(p) for p in (out / "runs").glob("part-*.parquet")])
+
+
+def test_cli_ctrl_c_ends_every_dask_process_with_one_line(tmp_path):
+    rc, lines, _, out, _ = _signalled_sweep(tmp_path, signal.SIGINT)
+    assert rc == 130 and lines == ["frictionlab: interrupted" + NOTE], lines
+    done = _rows(out)
+    assert 0 < len(done) < 3000 and done["run"].is_unique
+
+
+@pytest.mark.parametrize("to_group", [False, True], ids=["pid", "group"])
+def test_cli_sigterm_is_like_ctrl_c_and_the_sweep_resumes(client, tmp_path, to_group):
+    """SIGTERM (issue 30 family 5): one line, exit 143, no resource_tracker warning, rows saved, --resume completes."""
+    rc, lines, _, out, spec = _signalled_sweep(tmp_path, signal.SIGTERM, to_group, samples=100)
+    assert rc == 143 and lines == ["frictionlab: terminated" + NOTE], lines
+    before = _rows(out)
+    assert 0 < len(before) < 100 and before["run"].is_unique
+    res = run_sweep(spec, out, client=client, progress=False, resume=True)
+    assert res.complete and res.ran == 100 - len(before) and res.results["run"].tolist() == list(range(100))
+    kept = res.results.set_index("run").loc[before["run"], "run_time_s"]
+    assert (kept.to_numpy() == before["run_time_s"].to_numpy()).all()       # kept, not run again
+
+
+def test_cli_ctrl_c_of_a_huge_sweep_is_one_line_and_prompt(tmp_path):
+    """10^6 runs (forced past the estimate): Ctrl-C cancels the few tasks in flight, not a million."""
+    rc, lines, dt, out, _ = _signalled_sweep(tmp_path, signal.SIGINT, samples=10 ** 6, extra=("--force",))
+    assert rc == 130 and len(lines) == 2, lines
+    assert lines[0].startswith("frictionlab: sweep: 1,000,000 runs") and lines[0].endswith("(forced)")
+    assert lines[1] == "frictionlab: interrupted" + NOTE
+    assert dt < 30, f"{dt:.1f} s from Ctrl-C to the exit"
+    assert _rows(out)["run"].is_unique
