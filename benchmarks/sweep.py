@@ -25,6 +25,13 @@ Run on demand (``.venv/bin/python benchmarks/sweep.py``); never part of the test
     warm-up, runs, Parquet, summary; figures off), the sweep loop's own time as the command
     reports it, and — when fewer than 10,000 runs were measured — the 10,000-run time
     *extrapolated* as start-up + 10,000 × (loop time / runs), labelled so.
+``scaling``
+    The scaling table (issue 31): the sweep's run function in one process (the in-process rate,
+    metrics-only and with a full Result), then ``frictionlab sweep`` as in ``cli`` on each worker
+    count, with runs/s per worker against the in-process rate, the speed-up over one worker (of
+    the whole command and of the loop), how busy the workers were (Σ run time / (workers × loop
+    time): the rest is start-up of the workers' kernels, scheduling gaps and the driver) and the
+    machine's load before and after each command.
 ``inprocess``
     The scheduling overhead: the same sweep on an in-process LocalCluster (warm-up excluded),
     once with the real runs and once with a trivial run function (what is left is Dask,
@@ -205,21 +212,77 @@ def cli_sweep(args, workers: int) -> dict:
         spec.write_text("\n".join(lines) + "\n")
         cmd = cmd0 + ["sweep", str(spec), "--out", str(Path(tmp) / "out"), "--workers", str(workers),
                       "--no-figures", "--no-progress"]
+        load0 = os.getloadavg()[0]
         t0 = time.perf_counter()
         proc = subprocess.run(cmd, capture_output=True, text=True, env={**os.environ, "COLUMNS": "120"})
         total = time.perf_counter() - t0
+        load1 = os.getloadavg()[0]
         if proc.returncode != 0:
             tail = (proc.stderr or proc.stdout).strip().splitlines()[-1:] or ["?"]
             return {"workers": workers, "error": f"exit {proc.returncode}: {tail[0]}"}
-        m = re.search(r"workers, ([0-9.]+) s\)", proc.stdout)
-        loop_s = float(m.group(1)) if m else math.nan
+        m = re.search(r"batch size (\S+), (\d+) workers, ([0-9.]+) s\)", proc.stdout)
+        loop_s = float(m.group(3)) if m else math.nan
+        batch = m.group(1) if m else "?"
         df = pd.read_parquet(Path(tmp) / "out" / "results.parquet")
     counts = df["status"].value_counts().to_dict()
     startup = total - loop_s
     t10k = total if args.runs >= TARGET_RUNS else startup + TARGET_RUNS * loop_s / args.runs
+    busy = float(df["run_time_s"].sum())
+    first = float(df["run_time_s"].max())            # the first run of a worker loads its kernels
     return {"workers": workers, "runs": len(df), "status": counts, "total_s": total, "loop_s": loop_s,
             "startup_s": startup, "runs_per_s_total": len(df) / total, "runs_per_s_loop": len(df) / loop_s,
-            f"time_for_{TARGET_RUNS}_s": t10k, "extrapolated": args.runs < TARGET_RUNS}
+            f"time_for_{TARGET_RUNS}_s": t10k, "extrapolated": args.runs < TARGET_RUNS,
+            "busy_s": busy, "busy_fraction": busy / (workers * loop_s), "median_run_ms": 1e3 * float(df["run_time_s"].median()),
+            "slowest_run_s": first, "batch_size_last": batch, "load": (load0, load1)}
+
+
+# ================================================================================= scaling
+def inprocess_rate(args, n: int) -> dict:
+    """Runs/s of the sweep's own run function in this process (kernels loaded first, not timed):
+    the metrics-only path the sweep uses and the full ``simulate`` path (a Result per run)."""
+    from frictionlab.sweep.runner import run_one
+    from frictionlab.sweep.spec import load_spec
+
+    sp = load_spec(spec_dict(args, n))
+    keys = sp.keys
+    ovs = [dict(zip(keys, r)) for r in sp.inputs()[list(keys)].itertuples(index=False, name=None)]
+    run_one(sp.base, ovs[0])
+    out = {"load": os.getloadavg()[0]}
+    for name, full in (("metrics-only", False), ("full Result", True)):
+        t0 = time.perf_counter()
+        for ov in ovs:
+            run_one(sp.base, ov, full=full)
+        dt = time.perf_counter() - t0
+        out[name] = n / dt
+    return out
+
+
+def scaling(args) -> dict:
+    """The scaling table: the in-process rate, then `frictionlab sweep` on 1 and 2 workers."""
+    inproc = inprocess_rate(args, args.inprocess_runs)
+    res = [cli_sweep(args, w) for w in (int(x) for x in args.workers.split(","))]
+    one = next((r for r in res if r.get("workers") == 1 and "error" not in r), None)
+    rate = inproc["metrics-only"]
+    print(f"in one process (no Dask, kernels loaded; {args.inprocess_runs} runs, load {inproc['load']:.1f}): "
+          f"{rate:.1f} runs/s metrics-only, {inproc['full Result']:.1f} runs/s with a full Result per run")
+    rows = []
+    for r in res:
+        if "error" in r:
+            rows.append([r["workers"], r["error"]] + ["-"] * 9)
+            continue
+        per_w = r["runs_per_s_loop"] / r["workers"]
+        sp_tot = f"{one['total_s'] / r['total_s']:.2f}x" if one else "-"
+        sp_loop = f"{one['loop_s'] / r['loop_s']:.2f}x" if one else "-"
+        rows.append([r["workers"], f"{r['total_s']:.1f} s", f"{r['startup_s']:.1f} s", f"{r['loop_s']:.1f} s",
+                     f"{r['runs_per_s_total']:.1f}", f"{per_w:.1f} ({100 * per_w / rate:.0f} % of in-process)",
+                     f"{sp_tot} / {sp_loop}", f"{100 * r['busy_fraction']:.0f} %",
+                     f"{r['median_run_ms']:.1f} ms (slowest {r['slowest_run_s']:.1f} s)", r["batch_size_last"],
+                     f"{r['load'][0]:.1f} → {r['load'][1]:.1f}"])
+    print(f"frictionlab sweep, {args.runs} runs of {args.scenario} (T = {args.t_end:g} s), figures off:")
+    print(_md(["workers", "command wall", "start-up + summary", "loop", "runs/s (command)", "runs/s per worker (loop)",
+               "speed-up vs 1 worker (command / loop)", "workers busy", "median run in a worker", "last batch",
+               "load before → after"], rows))
+    return {"inprocess": inproc, "cli": res}
 
 
 # =============================================================================== inprocess
@@ -227,7 +290,7 @@ def trivial_run(base, overrides):
     """A run that does nothing: what is left is Dask + batching + Parquet cost."""
     from frictionlab.sweep.runner import METRIC_COLUMNS
 
-    return {"status": "ok", "error": "", **{m: 0.0 for m in METRIC_COLUMNS}}
+    return {"status": "ok", "message": "", **{m: 0.0 for m in METRIC_COLUMNS}}
 
 
 def _warm(name):
@@ -271,7 +334,7 @@ def inprocess(args, workers: int) -> dict:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("--parts", default="accuracy,cli", help="comma-separated: accuracy, cli, inprocess")
+    p.add_argument("--parts", default="accuracy,cli", help="comma-separated: accuracy, cli, inprocess, scaling")
     p.add_argument("--scenario", default="paper/lugre-1")
     p.add_argument("--t-end", type=float, default=10.0, help="simulation.t_end, s (default 10)")
     p.add_argument("--rel", type=float, default=0.3, help="relative half-width of the uniform ranges (0.3)")
@@ -291,10 +354,11 @@ def main(argv=None) -> int:
     p.add_argument("--workers", default="1,2", help="comma-separated worker counts (default 1,2)")
     p.add_argument("--batch-size", type=int, default=None, help="inprocess part: runs per task (default automatic)")
     p.add_argument("--overhead-runs", type=int, default=2000, help="inprocess part: trivial-function runs")
+    p.add_argument("--inprocess-runs", type=int, default=300, help="scaling part: runs timed in one process (300)")
     p.add_argument("--json", metavar="PATH", help="also write the numbers as JSON")
     args = p.parse_args(argv)
     parts = [x.strip() for x in args.parts.split(",") if x.strip()]
-    bad = [x for x in parts if x not in ("accuracy", "cli", "inprocess")]
+    bad = [x for x in parts if x not in ("accuracy", "cli", "inprocess", "scaling")]
     if bad:
         p.error(f"unknown part {bad[0]!r}")
     print(f"command: python benchmarks/sweep.py {' '.join(argv if argv is not None else sys.argv[1:])}".rstrip())
@@ -322,6 +386,9 @@ def main(argv=None) -> int:
         print(_md(["workers", "runs", "command wall time", "start-up + summary", "runs/s",
                    f"{TARGET_RUNS:,} runs", f"{TARGET_S:.0f}-s target"], rows))
         out["cli"] = res
+    if "scaling" in parts:
+        print()
+        out["scaling"] = scaling(args)
     if "inprocess" in parts:
         print()
         print(f"in-process LocalCluster: {args.runs} runs (warm-up excluded) and {max(args.runs, args.overhead_runs)} "

@@ -181,8 +181,9 @@ def test_batch_sizes_follow_the_measured_run_cost():
     assert nb(10_000, 2, [], 0.2) == 1                   # a slow estimate: one run per task
     assert nb(10_000, 2, [0.01] * 50, 5e-3) == 100       # 1 s of work at 10 ms per run
     assert nb(100_000, 2, [1e-5] * 50, 5e-3) == runner_mod.MAX_BATCH
-    assert nb(10_000, 2, [1e-5] * 50, 5e-3) == 1250       # a quarter of the rest per worker
-    assert nb(40, 2, [0.001] * 50, 5e-3) == 5            # the tail still spreads: 40 / (4 x 2)
+    assert nb(400, 2, [0.01] * 50, 5e-3) == 50           # a quarter of the rest per worker
+    assert nb(40, 2, [0.05] * 50, 5e-3) == 5             # the tail still spreads: 40 / (4 x 2) ...
+    assert nb(40, 2, [0.001] * 50, 5e-3) == 40           # ... unless its tasks would hold < 0.2 s of work
     assert nb(1, 2, [0.001], 5e-3) == 1
 
 

@@ -295,7 +295,12 @@ def dask_client(scheduler: str | None = None, workers: int | None = None, client
     n = workers or os.cpu_count() or 1
     if n < 1:
         raise ConfigError(f"--workers must be >= 1, got {n!r}")
-    with _quiet_distributed(), _children_ignore_sigint():
+    import dask
+
+    # worker-saturation inf: the scheduler hands each worker its queued tasks at once (the default
+    # 1.1 keeps them on the scheduler and sends the next only when one finishes — a round trip of
+    # idle worker per task, long on a loaded machine)
+    with _quiet_distributed(), _children_ignore_sigint(), dask.config.set({"distributed.scheduler.worker-saturation": "inf"}):
         cluster = distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                                            dashboard_address="127.0.0.1:0", host="127.0.0.1")
         c = distributed.Client(cluster)
@@ -481,13 +486,16 @@ def next_batch_size(remaining: int, n_workers: int, times: list, per_run_est: fl
     """Runs in the next task: :data:`TASK_SECONDS` of work at the median measured run time of
     the last runs (``times``, s) — before any has finished, a first small batch of
     :func:`auto_batch_size` capped by the estimate ``per_run_est`` (s) —, and never more than a
-    quarter of the remaining runs per worker (so the last tasks still spread over the workers)."""
+    quarter of the remaining runs per worker (so the last tasks still spread over the workers)
+    unless that is less than a fifth of a task's work."""
     if times:
         per = float(np.median(times[-256:]))
         bs = int(TASK_SECONDS / max(per, 1e-6))
     else:
         bs = min(auto_batch_size(remaining, n_workers), int(0.25 * TASK_SECONDS / max(per_run_est, 1e-6)))
     tail = math.ceil(remaining / (4 * max(1, n_workers)))
+    if times:   # ... but not below a fifth of a task's work (tiny tasks cost a round trip each)
+        tail = max(tail, int(0.2 * TASK_SECONDS / max(per, 1e-6)))
     return int(max(1, min(bs, MAX_BATCH, tail, remaining)))
 
 
