@@ -11,9 +11,11 @@ with ``status`` ``diverged`` / ``solver_failed`` / ``error`` and its message; it
 """
 from __future__ import annotations
 
+import atexit
 import math
 import os
 import re
+import sys
 import time
 import traceback
 from contextlib import contextmanager
@@ -118,6 +120,7 @@ def run_batch(base, keys: tuple, batch: list, run_fn=None, force: bool = False) 
         (wall time of the whole run, including applying the overrides).
     """
 
+    _quick_exit_at_close()
     fn = run_fn or run_one
     rows = []
     with forcing(force):
@@ -235,7 +238,33 @@ def _quiet_distributed(warnings_too: bool = True):
 #: critical only — a task's own failure reaches the client as its exception, and at shutdown a
 #: worker whose heartbeat outlives the scheduler logs "Failed to communicate with scheduler" at
 #: ERROR level (seen on a loaded machine after Ctrl-C), which is not the user's business
-_WORKER_ENV = {"DASK_LOGGING__DISTRIBUTED": "critical"}
+#: worker's statistical profiler off: it samples the task thread's stack every 10 ms (the dashboard's
+#: profile), Python work in every run of a sweep that nobody looks at
+_WORKER_ENV = {"DASK_LOGGING__DISTRIBUTED": "critical", "DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED": "False"}
+#: set in the worker processes of a sweep's own local cluster (:func:`_quick_exit_at_close`)
+OWN_WORKER_ENV = "FRICTIONLAB_SWEEP_WORKER"
+_WORKER_ENV[OWN_WORKER_ENV] = "1"
+_QUICK_EXIT = [False]
+
+
+def _quick_exit_at_close() -> None:
+    """In a worker of the sweep's own cluster: end the process at its first exit handler.
+
+    Tearing down an interpreter that holds sympy, numba and pandas took 2–3 s per worker on a
+    loaded machine — the nanny waits for it, so every sweep ended seconds after its last row.
+    A worker of a cluster the user gave (``scheduler=``, ``client=``) is left alone."""
+    if _QUICK_EXIT[0] or not os.environ.get(OWN_WORKER_ENV):
+        return
+    _QUICK_EXIT[0] = True
+    atexit.register(_exit_now)
+
+
+def _exit_now() -> None:
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    finally:
+        os._exit(0)
 
 
 @contextmanager
