@@ -324,12 +324,7 @@ def dask_client(scheduler: str | None = None, workers: int | None = None, client
     n = workers or os.cpu_count() or 1
     if n < 1:
         raise ConfigError(f"--workers must be >= 1, got {n!r}")
-    import dask
-
-    # worker-saturation inf: the scheduler hands each worker its queued tasks at once (the default
-    # 1.1 keeps them on the scheduler and sends the next only when one finishes — a round trip of
-    # idle worker per task, long on a loaded machine)
-    with _quiet_distributed(), _children_ignore_sigint(), dask.config.set({"distributed.scheduler.worker-saturation": "inf"}):
+    with _quiet_distributed(), _children_ignore_sigint():
         cluster = distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                                            dashboard_address="127.0.0.1:0", host="127.0.0.1")
         c = distributed.Client(cluster)
