@@ -239,7 +239,9 @@ def cli_sweep(args, workers: int) -> dict:
 # ================================================================================= scaling
 def inprocess_rate(args, n: int) -> dict:
     """Runs/s of the sweep's own run function in this process (kernels loaded first, not timed):
-    the metrics-only path the sweep uses and the full ``simulate`` path (a Result per run)."""
+    the metrics-only path the sweep uses and the full ``simulate`` path (a Result per run), the
+    same runs in interleaved chunks of 25."""
+    from frictionlab.scenarios import loader
     from frictionlab.sweep.runner import run_one
     from frictionlab.sweep.spec import load_spec
 
@@ -248,12 +250,15 @@ def inprocess_rate(args, n: int) -> dict:
     ovs = [dict(zip(keys, r)) for r in sp.inputs()[list(keys)].itertuples(index=False, name=None)]
     run_one(sp.base, ovs[0])
     out = {"load": os.getloadavg()[0]}
-    for name, full in (("metrics-only", False), ("full Result", True)):
-        t0 = time.perf_counter()
-        for ov in ovs:
-            run_one(sp.base, ov, full=full)
-        dt = time.perf_counter() - t0
-        out[name] = n / dt
+    spent = {"metrics-only": 0.0, "full Result": 0.0}
+    for i in range(0, n, 25):           # interleaved chunks: the machine's load drifts
+        for name, full in (("metrics-only", False), ("full Result", True)):
+            loader._COMPILED.clear()    # each path validates its runs itself (the loader caches 64 scenarios)
+            t0 = time.perf_counter()
+            for ov in ovs[i:i + 25]:
+                run_one(sp.base, ov, full=full)
+            spent[name] += time.perf_counter() - t0
+    out.update({k: n / v for k, v in spent.items()})
     return out
 
 
