@@ -6,6 +6,7 @@ import sys
 import threading
 from contextlib import contextmanager
 
+from .. import interrupt
 from ..errors import ConfigError
 from . import runner
 from .runner import check_scheduler
@@ -66,6 +67,9 @@ def _cmd_sweep(args) -> int:
     except KeyboardInterrupt:
         if not term["got"]:
             raise
+        # a KeyboardInterrupt of the handler lost in a finalizer was remembered as a Ctrl-C
+        # (interrupt._unraisable): this command ends as terminated, with one line
+        interrupt._requested[0] = False
         print(f"frictionlab: terminated{args.interrupt_note}", file=sys.stderr)
         return TERMINATED_EXIT
     table, counts = summarize(outcome.results, outcome.n_runs)
@@ -104,7 +108,8 @@ def _sigterm_like_sigint(term: dict):
             return
         term["got"] = True
         runner._STOP[0] = True
-        raise KeyboardInterrupt
+        if not runner._IN_LOOP[0]:     # the loop polls _STOP; anywhere else: stop at once
+            raise KeyboardInterrupt
 
     old = signal.signal(signal.SIGTERM, on_term)
     try:

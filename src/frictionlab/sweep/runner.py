@@ -470,9 +470,17 @@ def _execute(c, sp, todo, store, run, bs_given, per_run_est, run_fn, progress, b
         try:
             for _ in range(IN_FLIGHT_PER_WORKER * nw):
                 submit(ac)
-            for fut in ac:
-                if interrupt.requested() or _STOP[0]:   # a Ctrl-C / SIGTERM lost in a finalizer
+            _IN_LOOP[0] = True
+            while futs:
+                # polled, not blocking: SIGTERM only sets _STOP while the loop runs (raised from its
+                # handler it could land in a callback of distributed's and be lost); a Ctrl-C lost
+                # in a finalizer is remembered by interrupt.requested()
+                if interrupt.requested() or _STOP[0]:
                     raise KeyboardInterrupt
+                if not ac.has_ready():
+                    time.sleep(POLL_S)
+                    continue
+                fut = next(ac)
                 batch = futs.pop(fut)
                 try:
                     rows = fut.result()
@@ -491,6 +499,7 @@ def _execute(c, sp, todo, store, run, bs_given, per_run_est, run_fn, progress, b
                 if on_batch is not None:
                     on_batch(df)
         finally:
+            _IN_LOOP[0] = False
             with _quiet_distributed():
                 try:
                     if futs:
@@ -502,6 +511,10 @@ def _execute(c, sp, todo, store, run, bs_given, per_run_est, run_fn, progress, b
 
 #: set by the CLI's SIGTERM handler (:func:`frictionlab.sweep.cli`): the loop stops like on Ctrl-C
 _STOP = [False]
+#: whether the loop of :func:`_execute` runs (then the SIGTERM handler only sets :data:`_STOP`)
+_IN_LOOP = [False]
+#: seconds between two looks of the loop at its tasks
+POLL_S = 0.02
 #: automatic batches hold at most this many runs
 MAX_BATCH = 2000
 
