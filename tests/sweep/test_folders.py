@@ -191,25 +191,26 @@ def test_an_old_store_with_an_error_column_is_read_and_resumed(client, tmp_path)
     """Sweeps written before the message column was renamed (issue 26) keep working."""
     out = tmp_path / "old"
     grid = {"scenario": "baseline/pd", "fixed": {"simulation.t_end": 0.5}, "batch_size": 2,
-            "grid": {"plant.m": [-1.0, 1.0, 1.2, 1.5]}}
+            "grid": {"plant.m": [-1.0, -0.5, 1.0, 1.2]}}          # runs 0, 1: errors (m <= 0); 2, 3: ok
 
     def stop(df):
         raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
         run_sweep(grid, out, client=client, progress=False, on_batch=stop)
-    (part,) = list((out / "runs").glob("part-*.parquet"))
+    (part,) = list((out / "runs").glob("part-*.parquet"))        # whichever batch finished first
     old = pd.read_parquet(part).rename(columns={"message": "error"})
-    assert "plant.m" in old.set_index("run").loc[0, "error"]            # run 0: m = -1 is an error row
     old.to_parquet(part, index=False)
     res = run_sweep(grid, out, client=client, progress=False, resume=True)
     df = res.results
     assert res.ran == 2 and len(df) == 4 and "error" not in df.columns and "message" in df.columns
-    assert df.set_index("run").loc[0, "message"] == old.set_index("run").loc[0, "error"]
+    for r, msg in zip(old["run"], old["error"]):
+        assert df.set_index("run").loc[r, "message"] == msg
+    assert all("plant.m" in df.set_index("run").loc[r, "message"] for r in (0, 1))
     from frictionlab.sweep import summarize
 
     _, counts = summarize(df.rename(columns={"message": "error"}), 4)   # an old results table
-    assert counts["error"] == 1 and "plant.m" in counts["reasons"][0][2]
+    assert counts["error"] == 2 and counts["ok"] == 2 and "plant.m" in counts["reasons"][0][2]
 
 
 NOTE = " — the finished runs are saved; run the same command with --resume to continue"

@@ -440,27 +440,14 @@ def _execute(c, sp, todo, store, run, bs_given, per_run_est, run_fn, progress, b
 
     nw = run["nw"] = _n_workers(c)
     keys = sp.keys
-    runs_idx = todo["run"].to_numpy()
-    values = todo[list(keys)]
-    n_todo = len(runs_idx)
-    times: list[float] = []
-    state = {"next": 0}
-
-    def next_batch():
-        i = state["next"]
-        if i >= n_todo:
-            return None
-        bs = bs_given or next_batch_size(n_todo - i, nw, times, per_run_est)
-        run["bs"] = bs
-        state["next"] = i + bs
-        return list(zip(runs_idx[i:i + bs].tolist(), values.iloc[i:i + bs].itertuples(index=False, name=None)))
-
+    source = _Batches(todo, keys, nw, bs_given, per_run_est)
     base_f = c.scatter(sp.base, broadcast=True, hash=False)
     futs = {}
 
     def submit(ac):
-        b = next_batch()
+        b = source.next()
         if b is not None:
+            run["bs"] = source.bs
             f = c.submit(run_batch, base_f, keys, b, run_fn, forced(), pure=False)
             futs[f] = b
             ac.add(f)
@@ -493,20 +480,45 @@ def _execute(c, sp, todo, store, run, bs_given, per_run_est, run_fn, progress, b
                 submit(ac)                              # the next task first: the worker never waits for the driver
                 df = rows_frame(rows, keys)
                 store.write_part(df)
-                times.extend(df["run_time_s"].tolist()[-64:])
+                source.times.extend(df["run_time_s"].tolist()[-64:])
                 run["ran"] += len(df)
                 bar(len(df), int((df["status"] != "ok").sum()))
                 if on_batch is not None:
                     on_batch(df)
         finally:
             _IN_LOOP[0] = False
-            with _quiet_distributed():
-                try:
-                    if futs:
-                        c.cancel(list(futs), force=True)
-                except Exception:  # noqa: BLE001 - a closing or closed client: nothing left to cancel
-                    pass
-                futs.clear()
+            _cancel(c, futs)
+
+
+class _Batches:
+    """The batches of ``todo`` in order, each made when it is submitted, sized by ``bs_given`` or
+    :func:`next_batch_size` from the run times in :attr:`times` (s)."""
+
+    def __init__(self, todo, keys, n_workers, bs_given, per_run_est):
+        self.runs, self.values = todo["run"].to_numpy(), todo[list(keys)]
+        self.nw, self.bs_given, self.per_run_est = n_workers, bs_given, per_run_est
+        self.times: list[float] = []
+        self.i = self.bs = 0
+
+    def next(self):
+        """The next batch, ``[(run index, values in key order), …]``, or None when none is left."""
+        i, n = self.i, len(self.runs)
+        if i >= n:
+            return None
+        bs = self.bs = self.bs_given or next_batch_size(n - i, self.nw, self.times, self.per_run_est)
+        self.i = i + bs
+        return list(zip(self.runs[i:i + bs].tolist(), self.values.iloc[i:i + bs].itertuples(index=False, name=None)))
+
+
+def _cancel(c, futs: dict) -> None:
+    """Cancel the tasks still in flight (one call for all of them), quietly."""
+    with _quiet_distributed():
+        try:
+            if futs:
+                c.cancel(list(futs), force=True)
+        except Exception:  # noqa: BLE001 - a closing or closed client: nothing left to cancel
+            pass
+        futs.clear()
 
 
 #: set by the CLI's SIGTERM handler (:func:`frictionlab.sweep.cli`): the loop stops like on Ctrl-C
