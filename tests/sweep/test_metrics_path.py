@@ -1,6 +1,7 @@
 """The sweep's metrics-only run path gives the metrics and verdict of the full ``simulate`` bit for bit."""
 import math
 
+import numpy as np
 import pytest
 
 import frictionlab as fl
@@ -41,7 +42,30 @@ def test_failures_and_the_reference_solver_are_the_same_rows():
     for ov in ({"simulation.t_end": 0.5, "simulation.max_steps": 100}, {"plant.m": -1.0}):
         fast, full = run_one(base, ov), run_one(base, ov, full=True)
         assert fast == full and fast["status"] in ("solver_failed", "error")
-    # the reference solver reports no rejected steps: the same row (an error naming it) both ways
+    # the reference solver counts no steps: an ok row without the engine's step columns, the
+    # same both ways, its error metrics those of fl.simulate on the reference path
     ov = {"simulation.t_end": 0.5, "simulation.solver": "reference"}
     fast, full = run_one(base, ov), run_one(base, ov, full=True)
-    assert fast == full and "rejected_steps" in fast["message"]
+    fast.pop("wall_time_s"), full.pop("wall_time_s")
+    assert fast == full and fast["status"] == "ok", fast
+    assert "steps" not in fast and "rejected_steps" not in fast
+    ref = fl.simulate(base.with_overrides(ov))
+    assert fast["rms_e"] == ref.metrics["rms_e"] and fast["max_abs_u"] == ref.metrics["max_abs_u"]
+
+
+def test_the_summary_leaves_out_a_metric_no_run_reported():
+    """A reference-solver sweep has no step counts: its summary has no steps row (no row of NaN),
+    and a sweep whose runs all failed has an empty table."""
+    import pandas as pd
+
+    from frictionlab.sweep.runner import rows_frame
+    from frictionlab.sweep.summary import summarize
+
+    base = fl.scenario("baseline/pd")
+    rows = [{"run": i, **run_one(base, {"simulation.t_end": 0.3, "simulation.solver": "reference"}), "run_time_s": 0.1}
+            for i in range(2)]
+    table, counts = summarize(rows_frame(rows, ()), 2)
+    assert counts["ok"] == 2 and "steps" not in table.index and "rejected_steps" not in table.index
+    assert table.loc["rms_e", "n"] == 2 and np.isfinite(table.to_numpy(dtype=float)).all()
+    failed = pd.DataFrame({"run": [0, 1], "status": ["error", "diverged"], "message": ["a", "b"]})
+    assert summarize(failed, 2)[0].empty

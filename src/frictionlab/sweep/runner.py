@@ -40,6 +40,9 @@ from ..sim import budget
 #: the metrics every ``ok`` row carries (see :func:`frictionlab.sim.metrics.compute_metrics`)
 METRIC_COLUMNS = ("rms_e", "max_abs_e", "rms_e_final", "max_abs_e_final", "rms_u", "max_abs_u",
                   "tv_u", "wall_time_s", "steps", "rejected_steps")
+#: metrics only the compiled engine reports (the reference solver's scipy ``solve_ivp`` counts no
+#: steps): empty in the rows of a ``simulation.solver = "reference"`` sweep
+ENGINE_METRICS = ("steps", "rejected_steps")
 STATUSES = VERDICT_STATUSES
 #: largest automatic batch
 MAX_AUTO_BATCH = 32
@@ -90,7 +93,11 @@ def run_one(base, overrides: dict, full: bool = False) -> dict:
     for k, v in metrics.items():
         if isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool):
             row[k] = float(v)
-    bad = [k for k in METRIC_COLUMNS if not math.isfinite(row.get(k, math.nan))]
+    engine = sc.get("simulation.solver", "engine") != "reference"
+    if not engine:                              # scipy counts no steps: those columns stay empty
+        for k in ENGINE_METRICS:
+            row.pop(k, None)
+    bad = [k for k in METRIC_COLUMNS if (engine or k not in ENGINE_METRICS) and not math.isfinite(row.get(k, math.nan))]
     if bad:
         return {"status": "error", "message": f"metric {bad[0]} is {row.get(bad[0], 'missing')} for an ok run"}
     return row

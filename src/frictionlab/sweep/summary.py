@@ -24,7 +24,8 @@ FIGURE_METRICS = ("rms_e", "max_abs_e", "rms_e_final", "max_abs_e_final", "rms_u
 
 
 def summarize(results: pd.DataFrame, n_runs: int | None = None) -> tuple[pd.DataFrame, dict]:
-    """Distribution of each metric over the ``ok`` runs, and the run counts.
+    """Distribution of each metric over the ``ok`` runs (a metric no ok run reported is left out:
+    no row of NaN), and the run counts.
 
     Returns
     -------
@@ -40,12 +41,12 @@ def summarize(results: pd.DataFrame, n_runs: int | None = None) -> tuple[pd.Data
     rows = {}
     for m in METRIC_COLUMNS:
         v = ok[m].to_numpy(dtype=float) if m in ok else np.array([])
+        v = v[np.isfinite(v)]          # a metric the runs did not report (steps of the reference solver)
         if v.size:
             q = np.percentile(v, [5, 50, 95])
             rows[m] = [v.size, v.mean(), v.std(ddof=1) if v.size > 1 else 0.0, v.min(), q[0], q[1], q[2], v.max()]
-        else:
-            rows[m] = [0] + [np.nan] * len(STATS)
-    table = pd.DataFrame.from_dict(rows, orient="index", columns=["n", *STATS])
+    table = pd.DataFrame.from_dict(rows, orient="index", columns=["n", *STATS]) if rows else \
+        pd.DataFrame(columns=["n", *STATS])
     table.index.name = "metric"
     counts = {s: int((status == s).sum()) for s in STATUSES}
     n = int(len(results))
