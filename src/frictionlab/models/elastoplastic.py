@@ -71,6 +71,7 @@ import sympy as sp
 
 from ..symbolic import functions as _f
 from .api import DataclassModel, ModelParams, kernel_of
+from .lugre import bristle_parameters
 
 
 class ElastoplasticModel(DataclassModel):
@@ -83,14 +84,9 @@ class ElastoplasticModel(DataclassModel):
     LOAD_FORM, VISCOUS = True, ("sigma2",)
 
     def parameters(self, b):
-        b.param("sigma0", 1e5, "N/m", positive=True, doc="bristle (presliding) stiffness σ0")
-        b.param("sigma1", float(np.sqrt(1e5)), "N·s/m", nonneg=True, doc="bristle damping σ1")
-        b.param("sigma2", 0.4, "N·s/m", nonneg=True, doc="viscous coefficient σ2")
-        fc = b.param("fc", 1.0, "N", positive=True, doc="Coulomb level fc (z_ba = kba fc/σ0 must be positive)")
-        fs = b.param("fs", 1.5, "N", doc="stiction level fs")
-        b.param("vs", 1e-3, "m/s", positive=True, doc="Stribeck velocity ẋs")
+        bristle_parameters(b, sigma0_doc="bristle (presliding) stiffness σ0",
+                           fc_doc="Coulomb level fc (z_ba = kba fc/σ0 must be positive)")
         kba = b.param("kba", 0.5, "1", doc="break-away ratio k_ba = σ0 z_ba/fc: purely elastic while |σ0 z| ≤ k_ba fc")
-        b.require(fs >= fc, "fs must be >= fc, got fs={fs!r} < fc={fc!r}")
         b.require(sp.And(kba > 0, kba < 1), "kba must lie in (0, 1) (z_ba = kba fc/sigma0 below the smallest "
                   "steady deflection fc/sigma0), got kba={kba!r}", text="0 < kba < 1")
 

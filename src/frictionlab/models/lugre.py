@@ -28,6 +28,19 @@ from ..symbolic import functions as _f
 from .api import DataclassModel, ModelParams, kernel_of
 
 
+def bristle_parameters(b, sigma0_doc: str = "bristle stiffness σ0", fc_doc: str = "Coulomb level fc") -> None:
+    """Declare the bristle models' parameters σ0 (N/m), σ1 (N·s/m), σ2 (N·s/m), fc, fs (N) and
+    ẋs (m/s) with LuGre's defaults (section 4), and the rule fs ≥ fc: LuGre (2.26)-(2.31) and the
+    elastoplastic model share them."""
+    b.param("sigma0", 1e5, "N/m", positive=True, doc=sigma0_doc)
+    b.param("sigma1", float(np.sqrt(1e5)), "N·s/m", nonneg=True, doc="bristle damping σ1")
+    b.param("sigma2", 0.4, "N·s/m", nonneg=True, doc="viscous coefficient σ2")
+    fc = b.param("fc", 1.0, "N", positive=True, doc=fc_doc)
+    fs = b.param("fs", 1.5, "N", doc="stiction level fs")
+    b.param("vs", 1e-3, "m/s", positive=True, doc="Stribeck velocity ẋs")
+    b.require(fs >= fc, "fs must be >= fc, got fs={fs!r} < fc={fc!r}")
+
+
 class LuGreModel(DataclassModel):
     """LuGre (2.26)–(2.28); with ``alpha = "posdep"`` the position-dependent (2.29)–(2.30)."""
 
@@ -36,13 +49,7 @@ class LuGreModel(DataclassModel):
     LOAD_FORM, VISCOUS = True, ("sigma2",)   # load = "actuator" | "external" (models.api.apply_load)
 
     def parameters(self, b):
-        b.param("sigma0", 1e5, "N/m", positive=True, doc="bristle stiffness σ0")
-        b.param("sigma1", float(np.sqrt(1e5)), "N·s/m", nonneg=True, doc="bristle damping σ1")
-        b.param("sigma2", 0.4, "N·s/m", nonneg=True, doc="viscous coefficient σ2")
-        fc = b.param("fc", 1.0, "N", positive=True, doc="Coulomb level fc")
-        fs = b.param("fs", 1.5, "N", doc="stiction level fs")
-        b.param("vs", 1e-3, "m/s", positive=True, doc="Stribeck velocity ẋs")
-        b.require(fs >= fc, "fs must be >= fc, got fs={fs!r} < fc={fc!r}")
+        bristle_parameters(b)
 
     def physics(self, b, p, obj):
         form = b.option("alpha", "stribeck", choices=ALPHA_FORMS,

@@ -80,17 +80,22 @@ def sliding_term(law, xd):
 
     A sgn whose argument involves the desired trajectory switches on the sliding variable r;
     u must be linear in it with G = −∂u/∂sgn r (state dependent allowed)."""
+    for s, arg, z, _, G in _sgn_terms(law, xd):
+        return None if G.has(z) else (s, arg, G)
+    return None
+
+
+def _sgn_terms(law, xd):
+    """Each sgn atom of ``law`` whose argument involves the desired trajectory ``xd``, in a fixed
+    order, as (atom, its argument, a dummy ζ, the law with ζ for the atom, G = −∂law/∂ζ)."""
     law = sp.sympify(law)
     for s in sorted(law.atoms(sp.sign), key=sp.default_sort_key):
         arg = s.args[0]
         if xd not in arg.free_symbols:
             continue
         z = sp.Dummy("zeta")
-        G = -sp.diff(law.xreplace({s: z}), z)
-        if G.has(z):
-            return None
-        return s, arg, G
-    return None
+        lz = law.xreplace({s: z})
+        yield s, arg, z, lz, -sp.diff(lz, z)
 
 
 def shared_constants(friction: Definition, controller: Definition | None) -> tuple:
@@ -173,13 +178,7 @@ def set_valued_law(law, xd, Ts, m_nom, gz_prev, r_prev):
     built-in designs have one, r); where G ≤ 0 the term stays sgn.  Returns (u, G ζ, r).
     """
     law = sp.sympify(law)
-    for s in sorted(law.atoms(sp.sign), key=sp.default_sort_key):
-        arg = s.args[0]
-        if xd not in arg.free_symbols:
-            continue
-        z = sp.Dummy("zeta")
-        lz = law.xreplace({s: z})
-        G = -sp.diff(lz, z)
+    for s, arg, z, lz, G in _sgn_terms(law, xd):
         if G.has(z):
             continue  # not linear in sgn r
         raw = (gz_prev + m_nom * (2 * arg - r_prev) / Ts) / G
