@@ -13,6 +13,8 @@ $(STAMP): pyproject.toml
 	@$(BIN)/python -m pip install --quiet --upgrade pip
 	@echo "make: installing frictionlab and its dependencies (numpy, scipy, numba, sympy, matplotlib, pandas, pyarrow, dask) into $(VENV) — a minute or two on first use ..."
 	@$(BIN)/python -m pip install --quiet --progress-bar off -e ".[test]"
+	@echo "make: compiling the integrators once (numba, about 30 s; every later run loads them) ..."
+	@$(BIN)/python -m frictionlab.sim.precompile
 	@echo "make: installed; next time this step is skipped"
 	@touch $(STAMP)
 

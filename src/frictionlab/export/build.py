@@ -6,23 +6,16 @@ The compiler line is the strict one the export promises to pass:
 """
 from __future__ import annotations
 
-import os
-import shutil
 import subprocess
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import DataError, short
+from ..symbolic.native import find_cc
 from .c import CFLAGS, ExportError
 
-
-def find_cc() -> str | None:
-    """The C compiler: ``$CC``, else ``cc``, ``gcc`` or ``clang`` on PATH (None if none)."""
-    for name in (os.environ.get("CC"), "cc", "gcc", "clang"):
-        if name and shutil.which(name):
-            return shutil.which(name)
-    return None
+__all__ = ["compile_replay", "find_cc", "read_run_csv", "relative_error", "replay"]
 
 
 def compile_replay(directory, cc: str | None = None, exe: str = "fl_replay") -> Path:

@@ -28,6 +28,7 @@ import numpy as np
 from ..errors import FrictionlabError, reason
 from ..plugins import defined_wrong, is_user_class
 from ..symbolic.builder import Definition
+from ..symbolic import native
 from ..symbolic.codegen import build_module
 from .closed_loop import event_kernels, filippov_term, rhs_kernels
 from .controller import controller_kernels
@@ -57,6 +58,7 @@ class System:
     n_pre: int = 0                              # per-sample slots w[NW:NW + n_pre] that ctrl_pre fills
     build: tuple = ()                           # (filippov, phase, share) it was built with
     functions: dict | None = field(default=None, repr=False)   # kernel name → codegen.Function, when built here
+    native: str | None = None                   # name of the kernels' shared library (symbolic.native), if built
 
     @property
     def names(self) -> dict:
@@ -72,10 +74,13 @@ class System:
         return NW + self.n_pre
 
     def address(self, kernel: str) -> int:
-        """Address of a generated kernel (compiled on first use; cached on disk)."""
+        """Address of a generated kernel: in the native library when there is one (and
+        ``FRICTIONLAB_KERNELS`` is not ``numba``), else the numba cfunc (compiled on first use;
+        cached on disk)."""
         if kernel not in self.kernel_names:
             return 0
-        return self.module.address(kernel)
+        lib = native.load(self.native) if native.enabled() else None
+        return lib.address(kernel) if lib is not None else self.module.address(kernel)
 
     def params(self, friction: Definition, controller: Definition | None, m: float, traj_kind: int,
                traj_params, dist_kind: int = 0, dist_params=(0.0,)) -> np.ndarray:
@@ -126,7 +131,8 @@ def build_system(friction: Definition, controller: Definition | None = None, fil
     mod = build_module(funcs, doc=doc)
     return System(friction, controller, lp.layout, mod, lp.stick, lp.oracle, frozenset(f.name for f in funcs),
                   np.array(lp.S_cl, dtype=np.int64), np.array(lp.S_pl, dtype=np.int64), lp.phase_cl, lp.phase_pl,
-                  slide is not None, n_pre, (filippov, phase, share), {f.name: f for f in funcs})
+                  slide is not None, n_pre, (filippov, phase, share), {f.name: f for f in funcs},
+                  native.build(funcs, lp.layout.p_traj, doc))
 
 
 _SYSTEMS: dict = {}

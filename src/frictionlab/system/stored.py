@@ -94,7 +94,7 @@ def save(k: str, system) -> None:
     rec = {"layout": system.layout, "module": system.module.__name__, "stick": system.stick,
            "oracle": system.oracle, "kernel_names": system.kernel_names, "S_cl": system.S_cl, "S_pl": system.S_pl,
            "phase_cl": system.phase_cl, "phase_pl": system.phase_pl, "sliding": system.sliding,
-           "n_pre": system.n_pre, "build": system.build}
+           "n_pre": system.n_pre, "build": system.build, "native": system.native}
     try:
         d = _folder()
         fd, tmp = tempfile.mkstemp(dir=d, suffix=".tmp")
