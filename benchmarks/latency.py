@@ -9,12 +9,15 @@ Cases:
 * **new structure** — ``run paper/lugre-1 --set friction.model=gms --json`` with an empty
   ``$FRICTIONLAB_CACHE`` (the loop is generated and its kernels compiled; the steppers' machine
   code stays in numba's cache) (target ≤ 3 s);
+* **first run after install** — ``run paper/lugre-1 --json`` with an empty ``$FRICTIONLAB_CACHE``
+  and the steppers compiled (what ``make install`` leaves, :mod:`frictionlab.sim.precompile`);
 * **cold** (``--cold``, once) — an empty ``$FRICTIONLAB_CACHE`` *and* ``$NUMBA_CACHE_DIR``: a fresh
-  machine's first run (target ≤ 10 s).
+  machine's first run before anything is compiled (target ≤ 10 s).
 
 Peers measured in the same run, each in a fresh interpreter: ``import numpy, scipy.integrate``
-(the floor of a script that would integrate the loop with scipy) and ``import numba`` (the floor
-of anything compiled with numba).  The table prints best and median wall time, the CPU time of
+(the floor of a script that would integrate the loop with scipy), ``import numba``, and a numba
+function loaded from numba's cache and called once (the floor of anything that runs numba-compiled
+code: numba's target initialisation, which imports ``scipy.linalg`` for its BLAS check).  The table prints best and median wall time, the CPU time of
 the child (user + system: what the machine's load does not inflate) and the ratio of the medians
 against the scipy floor.  The machine's load average is printed before and after.
 """
@@ -33,6 +36,27 @@ RUN = [sys.executable, "-m", "frictionlab.cli", "run", "paper/lugre-1", "--json"
 GMS = [*RUN, "--set", "friction.model=gms"]
 PEERS = {"peer: import numpy, scipy.integrate": [sys.executable, "-c", "import numpy, scipy.integrate"],
          "peer: import numba": [sys.executable, "-c", "import numba"]}
+
+
+_NUMBA_PEER = """
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def f(n):
+    return np.arange(n).sum()
+"""
+
+
+def _numba_peer() -> list:
+    """argv of the cached-numba floor (a module in a temporary folder; compiled once here)."""
+    d = tempfile.mkdtemp(prefix="latency-numba-peer-")
+    with open(os.path.join(d, "latency_peer.py"), "w") as fh:
+        fh.write(_NUMBA_PEER)
+    argv = [sys.executable, "-c", f"import sys; sys.path.insert(0, {d!r}); import latency_peer; latency_peer.f(10)"]
+    subprocess.run(argv, check=True)
+    return argv
 
 
 def _timed(argv, env=None):
@@ -65,8 +89,11 @@ def main() -> None:
     args = ap.parse_args()
     print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())} ({os.cpu_count()} cores)")
     _timed(RUN)                                                     # fill the caches
-    rows = [_case(n, argv, args.repeat) for n, argv in PEERS.items()]
+    peers = {**PEERS, "peer: a cached numba function": _numba_peer()}
+    rows = [_case(n, argv, args.repeat) for n, argv in peers.items()]
     rows.append(_case("warm: run paper/lugre-1", RUN, args.repeat))
+    rows.append(_case("first run after install", RUN, max(1, args.repeat // 2),
+                      lambda: _fresh_env(FRICTIONLAB_CACHE=1)))
     rows.append(_case("new structure: lugre-1 on GMS", GMS, max(1, args.repeat // 2),
                       lambda: _fresh_env(FRICTIONLAB_CACHE=1)))
     if args.cold:

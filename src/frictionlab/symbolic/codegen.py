@@ -174,11 +174,17 @@ class Function:
                 used |= sp.sympify(item[1]).free_symbols
         return used
 
-    def _render(self, printer, lang):
+    def _plan(self) -> list:
+        """The function as printer-independent statements, computed once (the common
+        sub-expressions and the emission order; both printers print this one plan):
+        ``("load", name, source)``, ``("decl", depth, name, expr)`` (a temporary),
+        ``("asg", depth, target, expr)``, ``("if", depth, condition)``, ``("else", depth)``,
+        ``("end", depth)``."""
+        plan = getattr(self, "_plan_cache", None)
+        if plan is not None:
+            return plan
         used = self._used_symbols()
-        decl = (lambda n, e: f"{n} = {e}") if lang == "py" else (lambda n, e: f"const double {n} = {e};")
-        asg = (lambda t, e: f"{t} = {e}") if lang == "py" else (lambda t, e: f"{t} = {e};")
-        lines = [decl(sym.name, src) for sym, src in self.loads if sym in used]
+        plan = [("load", sym.name, src) for sym, src in self.loads if sym in used]
         depth = 0
         tmp = [0]
         block = []
@@ -195,7 +201,6 @@ class Function:
             for s_, _ in repl:
                 ren[s_] = sp.Symbol(f"_t{tmp[0]}")
                 tmp[0] += 1
-            ind = "    " * depth
             locals_ = {sp.Symbol(t_, real=True) for t_, _ in block if "[" not in t_}
             pending = [(ren[s_].name, e.xreplace(ren), True) for s_, e in repl]
             pending += [(t_, sp.sympify(e).xreplace(ren), "[" not in t_) for (t_, _), e in zip(block, red)]
@@ -216,10 +221,10 @@ class Function:
                     raise RuntimeError("codegen: circular dependency between locals")
                 name, e, is_local = pending[k_]
                 if name.startswith("_t") and is_local and sp.Symbol(name) in tmp_names:
-                    lines.append(ind + decl(name, printer.doprint(e)))
+                    plan.append(("decl", depth, name, e))
                     defined.add(sp.Symbol(name))
                 else:
-                    lines.append(ind + asg(name, printer.doprint(e)))
+                    plan.append(("asg", depth, name, e))
                     if is_local:
                         defined.add(sp.Symbol(name, real=True))
                 emitted[k_] = True
@@ -231,22 +236,45 @@ class Function:
             tag = item[0]
             if tag == "if":
                 flush()
-                cond = printer.doprint(sp.sympify(item[1]))
-                lines.append("    " * depth + (f"if {cond}:" if lang == "py" else f"if ({cond}) {{"))
+                plan.append(("if", depth, sp.sympify(item[1])))
                 depth += 1
             elif tag == "else":
                 flush()
                 depth -= 1
-                lines.append("    " * depth + ("else:" if lang == "py" else "} else {"))
+                plan.append(("else", depth))
                 depth += 1
             elif tag == "end":
                 flush()
                 depth -= 1
-                if lang == "c":
-                    lines.append("    " * depth + "}")
+                plan.append(("end", depth))
             else:
                 block.append(item)
         flush()
+        self._plan_cache = plan
+        return plan
+
+    def _render(self, printer, lang):
+        py = lang == "py"
+        lines = []
+        for st in self._plan():
+            tag = st[0]
+            if tag == "load":
+                lines.append(f"{st[1]} = {st[2]}" if py else f"const double {st[1]} = {st[2]};")
+                continue
+            ind = "    " * st[1]
+            if tag == "decl":
+                e = printer.doprint(st[3])
+                lines.append(ind + (f"{st[2]} = {e}" if py else f"const double {st[2]} = {e};"))
+            elif tag == "asg":
+                e = printer.doprint(st[3])
+                lines.append(ind + (f"{st[2]} = {e}" if py else f"{st[2]} = {e};"))
+            elif tag == "if":
+                cond = printer.doprint(st[2])
+                lines.append(ind + (f"if {cond}:" if py else f"if ({cond}) {{"))
+            elif tag == "else":
+                lines.append(ind + ("else:" if py else "} else {"))
+            elif not py:   # end
+                lines.append(ind + "}")
         return lines
 
     def python(self) -> str:
