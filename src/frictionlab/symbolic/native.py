@@ -181,7 +181,7 @@ def load(name: str | None) -> NativeLibrary | None:
 
 
 def build(functions: list, p_traj: int | None, doc: str = "") -> str | None:
-    """Compile ``functions`` (if not compiled before) into ``flnat_<hash>.so``; its name, or None
+    """Compile ``functions`` (if not compiled before) into ``flnat_<hash of flags and text>.so``; its name, or None
     when native kernels are off, no compiler is found, or the compiler rejects the code (the
     numba kernels are used then)."""
     if not enabled():
@@ -190,7 +190,7 @@ def build(functions: list, p_traj: int | None, doc: str = "") -> str | None:
         src = source(functions, p_traj, doc)
     except Exception:  # noqa: BLE001 - an expression the C printer cannot print: numba's kernels then
         return None
-    name = "flnat_" + hashlib.sha256(src.encode()).hexdigest()[:20]
+    name = "flnat_" + hashlib.sha256((" ".join(CFLAGS) + "\n" + src).encode()).hexdigest()[:20]
     out = _path(name)
     if out.is_file():
         return name
