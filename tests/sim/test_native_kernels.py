@@ -68,13 +68,18 @@ def test_without_a_compiler_the_numba_kernels_run(tmp_path, monkeypatch):
     assert np.array_equal(r["x"], ref)
 
 
+@needs_cc
 def test_code_the_compiler_rejects_falls_back(tmp_path, monkeypatch):
+    ref = fl.simulate("baseline/pd", t_end=0.3)["x"]
     _fresh(tmp_path, monkeypatch)
     monkeypatch.setattr(native, "source", lambda *a, **k: "this is not C;\n")
-    assert native.build([], None) is None
+    name = native.build([], None)
+    assert name is not None and native.load(name) is None        # compiled beside, rejected, not loaded
     r = fl.simulate("baseline/pd", t_end=0.3)
-    assert next(iter(assemble._SYSTEMS.values())).native is None
-    assert np.isfinite(r["x"]).all()
+    sysm = next(iter(assemble._SYSTEMS.values()))
+    assert native.load(sysm.native) is None
+    assert not list((tmp_path / "cache").rglob("flnat_*"))       # no library, no temporary folder left
+    assert np.array_equal(r["x"], ref)
 
 
 @needs_cc

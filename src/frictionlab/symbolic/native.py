@@ -16,6 +16,7 @@ rejects the code, they are used as well.
 """
 from __future__ import annotations
 
+import atexit
 import ctypes
 import hashlib
 import os
@@ -164,10 +165,13 @@ def _path(name: str) -> Path:
 
 
 def load(name: str | None) -> NativeLibrary | None:
-    """The library ``name`` from the cache folder, or None (no name, gone, or cannot be loaded)."""
+    """The library ``name`` (waiting for its compiler if it is being built), or None (no name,
+    gone, rejected by the compiler, or cannot be loaded)."""
     if not name:
         return None
     with _LOCK:
+        if name in _PENDING:
+            _finish(name)
         lib = _LIBS.get(name)
         if lib is None:
             path = _path(name)
@@ -180,10 +184,41 @@ def load(name: str | None) -> NativeLibrary | None:
         return lib
 
 
+#: libraries being compiled: name → (compiler process, its temporary folder, the output there)
+_PENDING: dict = {}
+
+
+def _finish(name: str) -> None:
+    """Wait for the compiler of ``name``; move its library into the cache if it succeeded."""
+    proc, tmp, so = _PENDING.pop(name)
+    try:
+        ok = proc.wait(timeout=600) == 0
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
+        ok = False
+    try:
+        if ok and so.is_file():
+            os.replace(so, _path(name))
+    except OSError:
+        pass
+    shutil.rmtree(tmp, ignore_errors=True)
+
+
+@atexit.register
+def _finish_all() -> None:
+    """At exit, the libraries still being compiled are waited for and kept (the next run loads them)."""
+    with _LOCK:
+        for name in list(_PENDING):
+            _finish(name)
+
+
 def build(functions: list, p_traj: int | None, doc: str = "") -> str | None:
-    """Compile ``functions`` (if not compiled before) into ``flnat_<hash of flags and text>.so``; its name, or None
-    when native kernels are off, no compiler is found, or the compiler rejects the code (the
-    numba kernels are used then)."""
+    """Start compiling ``functions`` (unless compiled before) into ``flnat_<hash of flags and
+    text>.so`` and return its name at once — :func:`load` waits for the compiler, which meanwhile
+    runs beside the rest of the build; None when native kernels are off, no compiler is found or
+    the code cannot be printed.  A library the compiler rejects loads as None (the numba kernels
+    are used then)."""
     if not enabled():
         return None
     try:
@@ -191,23 +226,22 @@ def build(functions: list, p_traj: int | None, doc: str = "") -> str | None:
     except Exception:  # noqa: BLE001 - an expression the C printer cannot print: numba's kernels then
         return None
     name = "flnat_" + hashlib.sha256((" ".join(CFLAGS) + "\n" + src).encode()).hexdigest()[:20]
-    out = _path(name)
-    if out.is_file():
-        return name
-    cc = find_cc()
-    if cc is None:
-        return None
-    d = cache_dir()
-    with tempfile.TemporaryDirectory(dir=d) as tmp:
-        c = Path(tmp) / f"{name}.c"
+    with _LOCK:
+        if name in _PENDING or _path(name).is_file():
+            return name
+        cc = find_cc()
+        if cc is None:
+            return None
+        tmp = Path(tempfile.mkdtemp(dir=cache_dir()))
+        c = tmp / f"{name}.c"
         c.write_text(src)
-        so = Path(tmp) / f"{name}.so"
+        so = tmp / f"{name}.so"
         try:
-            r = subprocess.run([cc, *CFLAGS, "-o", str(so), str(c), "-lm"], capture_output=True, text=True,
-                               timeout=600)
-        except (OSError, subprocess.SubprocessError):
+            proc = subprocess.Popen([cc, *CFLAGS, "-o", str(so), str(c), "-lm"], stdin=subprocess.DEVNULL,
+                                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        except OSError:
+            shutil.rmtree(tmp, ignore_errors=True)
             return None
-        if r.returncode != 0 or not so.is_file():
-            return None
-        os.replace(so, out)
+        _PENDING[name] = (proc, tmp, so)
+    _helper_addresses()          # numba's first initialisation while the compiler runs
     return name

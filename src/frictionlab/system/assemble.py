@@ -128,11 +128,11 @@ def build_system(friction: Definition, controller: Definition | None = None, fil
     funcs += friction_kernels(lp)
     funcs += event_kernels(lp, slide, zeta_eq)
     doc = f"friction {friction.type!r}" + (f", controller {controller.type!r}" if controller is not None else "")
+    lib = native.build(funcs, lp.layout.p_traj, doc)   # the C compiler runs while numba's module is written
     mod = build_module(funcs, doc=doc)
     return System(friction, controller, lp.layout, mod, lp.stick, lp.oracle, frozenset(f.name for f in funcs),
                   np.array(lp.S_cl, dtype=np.int64), np.array(lp.S_pl, dtype=np.int64), lp.phase_cl, lp.phase_pl,
-                  slide is not None, n_pre, (filippov, phase, share), {f.name: f for f in funcs},
-                  native.build(funcs, lp.layout.p_traj, doc))
+                  slide is not None, n_pre, (filippov, phase, share), {f.name: f for f in funcs}, lib)
 
 
 _SYSTEMS: dict = {}
