@@ -15,7 +15,7 @@ Public API (stable names)::
     best = fl.tune("servo/1khz/lip-3", "out/t")  # gains tuned for the scenario's own loop (frictionlab tune)
 """
 from .errors import (ConfigError, DataError, DivergenceError, FrictionlabError, ParameterError, PluginError,
-                     SolverError)
+                     RunawayError, SolverError)
 
 __version__ = "0.1.0"
 
@@ -35,7 +35,7 @@ _LAZY = {
 _PACKAGES = ("identify", "sweep", "tune")
 
 __all__ = [
-    "ConfigError", "DataError", "DivergenceError", "FrictionlabError", "ParameterError", "PluginError", "SolverError",
+    "ConfigError", "DataError", "DivergenceError", "FrictionlabError", "ParameterError", "PluginError", "RunawayError", "SolverError",
     "Controller", "FrictionModel", "Result", "Scenario", "builtin_names", "identify", "scenario", "simulate", "sweep",
     "tune",
 ]

@@ -96,6 +96,31 @@ class SolverError(FrictionlabError, RuntimeError):
                          + (f" — {hint}" if hint else ""))
 
 
+class RunawayError(SolverError):
+    """A run stopped while stepping because its steps, projected to the horizon at the pace of its
+    last steps, exceed the run's allowance (the step budget, or the steps of the refusal time):
+    it would run for hours or end in an exhausted step budget after minutes.  ``force=True``
+    (``--force``) lifts the projection.
+
+    Attributes (besides :class:`SolverError`'s)
+    ----------
+    projected_steps : float
+        Steps projected to the horizon.
+    projected_seconds : float
+        Their wall time at the run's measured pace (s).
+    step_size : float
+        Mean step over the last window (s).
+    state : dict
+        State name → value where the run stopped.
+    """
+
+    def __init__(self, t: float, step: int, reason: str, hint: str = "", *, projected_steps: float = 0.0,
+                 projected_seconds: float = 0.0, step_size: float = 0.0, state: dict | None = None):
+        self.projected_steps, self.projected_seconds = float(projected_steps), float(projected_seconds)
+        self.step_size, self.state = float(step_size), dict(state or {})
+        super().__init__(t, step, reason, hint)
+
+
 def reason(exc: BaseException, limit: int = 160) -> str:
     """``"TypeName: first line of the message"`` of an exception, at most ``limit`` characters —
     the cause a one-line error quotes from a library (scipy, numpy, pandas, the user's code)."""

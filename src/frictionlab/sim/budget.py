@@ -158,13 +158,36 @@ def estimate(setup) -> Estimate:
         steps = max(steps_min, TYPICAL_STEPS_PER_PERIOD * f * t_end)
     if exact:
         steps_min = steps
+    per_step = seconds_per_step(setup)
+    return Estimate(float(steps), exact, float(steps_min), n, int(points), float(steps * per_step),
+                    float(points * (2 * n + 16) * 8), key, why, fix)
+
+
+def seconds_per_step(setup) -> float:
+    """Estimated wall time (s) of one integration step of ``setup``'s loop."""
+    s = setup.sim
+    n = 2 + len(setup.friction.states) + len(setup.controller.states)
     per_step = SECONDS_PER_STEP + SECONDS_PER_STEP_STATE * n
-    if adaptive and s["loop"] == "continuous" and s["integrator"] == "radau":
+    if s["step"] == "adaptive" and s["loop"] == "continuous" and s["integrator"] == "radau":
         per_step *= 2.0  # a Radau step (3 stages, Newton) costs about two ROS34PW2 steps
     if s["solver"] == "reference":
         per_step *= 20.0  # solve_ivp: Python per step
-    return Estimate(float(steps), exact, float(steps_min), n, int(points), float(steps * per_step),
-                    float(points * (2 * n + 16) * 8), key, why, fix)
+    return per_step
+
+
+def step_allowance(setup, force: bool | None = None) -> float:
+    """The most steps a run of ``setup`` may be projected to need while it runs: ``simulation.max_steps``
+    (more can never finish) or the steps of :data:`REFUSE_SECONDS` at :func:`seconds_per_step`,
+    whichever is smaller; 0 (no limit) when forced.
+
+    The compiled driver projects the steps to the horizon from its last windows of steps
+    (:func:`frictionlab.sim.steppers.driver.on_course`) and stops a run projected beyond this
+    allowance — the run the up-front :func:`estimate` could not foresee (an adaptation gain that
+    drives the loop into a mode switch at every step)."""
+    force = forced() if force is None else (force or forced())
+    if force:
+        return 0.0
+    return float(min(float(setup.sim["max_steps"]), REFUSE_SECONDS / seconds_per_step(setup)))
 
 
 def _trajectory_frequency(setup) -> float:

@@ -20,6 +20,7 @@ import numpy as np
 from ..system.assemble import System
 from ..system.initial import initial_arrays, initial_mode
 from ..system.slots import O_F, O_U, W_MNOM
+from .budget import step_allowance
 from .sampled import EXTRA_NAMES, INIT_DIRECTION, INIT_NONE, INIT_STICK, N_X, make_config, run_sampled
 from .steppers import driver, rosw
 from .steppers.stats import make_stats
@@ -65,7 +66,7 @@ def run_kernel(setup, sysm: System, t_end: float) -> RunOutput:
     """Run the compiled loop of ``setup`` (``simulation.loop``) up to ``t_end`` (s)."""
     s = setup.sim
     y0, scale, bound, p, w = initial_arrays(setup, sysm)
-    st = make_stats(s["max_steps"], s["jac_every"])
+    st = make_stats(s["max_steps"], s["jac_every"], 0.0, t_end, step_allowance(setup))
     fns = kernels(sysm, s["loop"])
     run = _continuous if s["loop"] == "continuous" else _sampled
     t0 = time.perf_counter()

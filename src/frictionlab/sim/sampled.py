@@ -131,7 +131,9 @@ def run_sampled(fns, y0, scale, bound, p, w, cfg, wk, st, Y, OUT, X):
     the friction force (slots K_*).  y0 = [plant (cfg.n_plant entries), controller states];
     ``wk``: ROS34PW2 work for the plant.  Records every cfg.rec_every samples into Y, OUT
     (out[O_U] = u applied, out[O_F] = F) and X (x_meas, v_est, u_cmd, d).
-    Returns (status, bad index, t, record count).
+    Returns (status, bad index, t, record count); the plant's steps count in ``st`` over the whole
+    run, so its step budget and the projection of its steps to the horizon (``stats.RUNAWAY``,
+    :func:`~frictionlab.sim.steppers.driver.on_course`) are the run's.
     """
     n = y0.shape[0]
     np_ = cfg.n_plant

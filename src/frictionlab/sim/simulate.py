@@ -6,7 +6,7 @@ import time
 import numpy as np
 import sympy as sp
 
-from ..errors import ConfigError, DivergenceError, SolverError
+from ..errors import ConfigError, DivergenceError, RunawayError, SolverError
 from ..interrupt import compiled_section
 from ..scenarios.loader import Scenario, Setup, compile_scenario, scenario as load_scenario
 from ..system.assemble import System, setup_system
@@ -101,6 +101,30 @@ def _uses_sgn(d) -> bool:
     return any(e.has(sp.sign) for e in (sp.sympify(d.output), *map(sp.sympify, d.derivs)))
 
 
+def runaway_error(setup, st, t, wall, ylast) -> RunawayError:
+    """The :class:`~frictionlab.errors.RunawayError` of a run the driver stopped with
+    ``stats.RUNAWAY`` (:func:`~frictionlab.sim.steppers.driver.on_course`): the time reached, the
+    mean step of the last window, the state's largest component, the projected steps and their
+    wall time at the run's measured pace, and how to go on."""
+    state = {nm: float(v) for nm, v in zip(state_names(setup), ylast)}
+    steps = int(st[stats.ST_ACCEPTED])
+    proj, k, dt = float(st[stats.ST_PROJECTED]), st[stats.ST_WINDOW_STEPS], st[stats.ST_WINDOW_DT]
+    h = dt / k if k > 0 else 0.0
+    per = wall / max(1, steps)
+    secs = proj * per
+    big = max(state, key=lambda nm: abs(state[nm])) if state else "state"
+    if st[stats.ST_WINDOW_EVENTS] >= 0.5 * k:
+        why = f"a mode switch at nearly every step (mean step {h:.2g} s): the loop chatters"
+    else:
+        why = f"the mean step fell to {h:.2g} s: the solution stiffens or diverges"
+    reason = (f"its steps projected to t_end = {st[stats.ST_T_END]:g} s are {proj:.3g} (≈ {budget.human_time(secs)} "
+              f"at {per * 1e6:.2g} µs/step), above its allowance of {st[stats.ST_ALLOWANCE]:.3g}")
+    hint = (f"{why}; largest state {big} = {state.get(big, float('nan')):.4g}; lower the gain driving it, "
+            f"loosen rtol/atol, or --force (scenario {setup.name})")
+    return RunawayError(t, steps, reason, hint, projected_steps=proj, projected_seconds=secs, step_size=h,
+                        state=state)
+
+
 def _raise_failure(setup, status, bad, t, steps, ylast):
     names = state_names(setup)
     if status in stats.SOLVER_FAILURES:
@@ -174,6 +198,8 @@ def _run_engine(setup: Setup):
     with compiled_section():  # Ctrl-C inside the compiled loop: one line, exit 130 (CLI)
         ro = run_kernel(setup, sysm, s["t_end"])
     st = ro.stats
+    if ro.status == stats.RUNAWAY:
+        raise runaway_error(setup, st, ro.t_fail, ro.wall, ro.Y[min(ro.n_rec, len(ro.Y) - 1)])
     if ro.status != stats.OK:
         _raise_failure(setup, ro.status, ro.bad, ro.t_fail, int(st[stats.ST_ACCEPTED]),
                        ro.Y[min(ro.n_rec, len(ro.Y) - 1)])

@@ -5,7 +5,9 @@ The methods (:mod:`~frictionlab.sim.steppers.rosw`, :mod:`~frictionlab.sim.stepp
 this module runs them on any kernel of the ABI of :mod:`frictionlab.sim.ffi` and owns everything
 around the step:
 
-* **the step loop** — rejections, the step-size underflow and the step budget, the statistics
+* **the step loop** — rejections, the step-size underflow and the step budget (and its
+  projection, :func:`on_course`: a run whose last windows of steps, carried on to the horizon,
+  would take more steps than its allowance stops at once instead of after minutes), the statistics
   of ``st`` (:mod:`~frictionlab.sim.steppers.stats`), and after every accepted step the
   divergence check (a non-finite state or one beyond its bound) and the total variation of
   ``out[OUT_TV]`` (:func:`accept`);
@@ -46,9 +48,12 @@ from numba import njit
 
 from ..ffi import F_EVENTS, F_JUMP, F_RHS, N_EVENTS, NOUT, OUT_TV, apply_jump, call
 from . import dopri5, radau5, rosw
-from .stats import (BOUND, MAX_STEPS, NONFINITE, OK, ST_ACCEPTED, ST_EVENTS, ST_EXPLICIT, ST_HAS_LAST,
-                    ST_JAC_COUNTDOWN, ST_JAC_EVERY, ST_LAST_OUT, ST_MAX_STEPS, ST_NEWTON_FAILURES, ST_REJECTED,
-                    ST_SWITCHES, ST_TV, STEP_TOO_SMALL)
+from .stats import (BOUND, CHECK_CONFIRM, CHECK_EVERY, MAX_STEPS, NONFINITE, OK, RUNAWAY, ST_ACCEPTED,
+                    ST_ALLOWANCE, ST_CAND_EVENTS, ST_CAND_N, ST_CAND_T, ST_CHECK_EVENTS, ST_CHECK_FROM, ST_CHECK_N,
+                    ST_CHECK_T, ST_EVENTS, ST_EXPLICIT, ST_HAS_LAST, ST_JAC_COUNTDOWN, ST_JAC_EVERY, ST_LAST_OUT,
+                    ST_MAX_STEPS, ST_NEWTON_FAILURES, ST_NEXT_CHECK, ST_OVER_FROM, ST_PROJECTED, ST_PROJECTED_MAX,
+                    ST_REJECTED, ST_SWITCHES, ST_T_END, ST_TV, ST_WINDOW_DT, ST_WINDOW_EVENTS, ST_WINDOW_STEPS,
+                    STEP_TOO_SMALL)
 
 METHODS = ("radau", "auto", "rosw")
 
@@ -160,6 +165,49 @@ def _record(fns, t, ysrc, n, p, w, scratch, out, Y, OUT, k):
         Y[k, i] = ysrc[i]
     for j in range(OUT.shape[1]):
         OUT[k, j] = out[j]
+
+
+@njit(cache=True, _nrt=False)
+def on_course(st, t):
+    """False when the run's steps, projected to its horizon ``st[ST_T_END]`` at the pace of its
+    recent steps, exceed ``st[ST_ALLOWANCE]`` at every check from n₁ steps to
+    :data:`~.stats.CHECK_CONFIRM` × n₁ (an allowance of 0: always True).
+
+    Every :data:`CHECK_EVERY` accepted steps: ``projected = n + k (t_end − t) / Δt``, the pace
+    of the last k steps (time span Δt) carried on to the horizon.  The window starts at a
+    checkpoint moved forward each time the steps double, so it spans between a half and three
+    quarters of the steps so far: a burst of small steps (a stiff transient, an event) weighs by
+    its share of the run, while a run that stalls (steps collapsing towards zero, a mode switch
+    at every step) soon projects to far more steps than its allowance.  Projections count from
+    ``st[ST_CHECK_FROM]`` steps on (:data:`~.stats.CHECK_FROM` of the allowance), past any
+    start-up transient.  Only counts are read: the stepping is unchanged.
+    """
+    if st[ST_ALLOWANCE] <= 0.0:
+        return True
+    n = st[ST_ACCEPTED]
+    if n < st[ST_NEXT_CHECK]:
+        return True
+    st[ST_NEXT_CHECK] = n + CHECK_EVERY
+    k = n - st[ST_CHECK_N]
+    dt = t - st[ST_CHECK_T]
+    rest = max(0.0, st[ST_T_END] - t)
+    proj = n + k * rest / dt if dt > 0.0 else (n if rest == 0.0 else np.inf)
+    st[ST_PROJECTED] = proj
+    st[ST_WINDOW_DT] = dt
+    st[ST_WINDOW_STEPS] = k
+    st[ST_WINDOW_EVENTS] = st[ST_EVENTS] - st[ST_CHECK_EVENTS]
+    if n >= 2.0 * st[ST_CAND_N]:     # the steps doubled: the window starts at the last checkpoint
+        st[ST_CHECK_N], st[ST_CHECK_T], st[ST_CHECK_EVENTS] = st[ST_CAND_N], st[ST_CAND_T], st[ST_CAND_EVENTS]
+        st[ST_CAND_N], st[ST_CAND_T], st[ST_CAND_EVENTS] = n, t, st[ST_EVENTS]
+    if n < st[ST_CHECK_FROM]:
+        return True
+    st[ST_PROJECTED_MAX] = max(st[ST_PROJECTED_MAX], proj)
+    if proj <= st[ST_ALLOWANCE]:
+        st[ST_OVER_FROM] = 0.0
+        return True
+    if st[ST_OVER_FROM] <= 0.0:
+        st[ST_OVER_FROM] = n
+    return n < CHECK_CONFIRM * st[ST_OVER_FROM]
 
 
 # ============================================================================ events
@@ -335,6 +383,8 @@ def integrate_grid(fns, t0, t1, y, n, S, scale, bound, p, w, adaptive, h, hmax, 
             events_at(fns, t, y, p, w, wk.g0)
         if st[ST_ACCEPTED] > st[ST_MAX_STEPS]:
             return MAX_STEPS, 0, t, h
+        if not on_course(st, t):
+            return RUNAWAY, 0, t, h
     return OK, -1, t, h
 
 
@@ -388,6 +438,8 @@ def integrate_dense(fns, t0, t1, y, n, S, scale, bound, p, w, h, hmax, rtol, ato
             return code, bad, t, h
         if st[ST_ACCEPTED] > st[ST_MAX_STEPS]:
             return MAX_STEPS, 0, t, h
+        if not on_course(st, t):
+            return RUNAWAY, 0, t, h
     return OK, -1, t, h
 
 
