@@ -67,6 +67,8 @@ def _register_emps(sub) -> None:
                    "at the tuned gains")
     e.add_argument("--trials", type=int, default=30, help="with --tuned: trials per design (default 30)")
     e.add_argument("--jobs", type=int, default=1, help="Monte Carlo runs in parallel processes (default 1)")
+    e.add_argument("--force", action="store_true", help="run a study whose estimate is above the time or memory "
+                   "limit (refused otherwise, with the estimate)")
     e.add_argument("--no-progress", action="store_true")
     e.set_defaults(func=_emps)
 
@@ -181,13 +183,14 @@ def _emps(args) -> int:
             raise ConfigError(f"--only {d!r}: not an EMPS design (known: {', '.join(emps.DESIGNS)})")
     _check_trials(args)
     data = emps.find_data(args.data)
+    emps.check(designs, args.samples, args.jobs, args.trials if args.tuned else None, data, args.force)
     total = 1 + len(designs) * (1 + args.samples + (1 if args.tuned else 0))
     with Progress(TextColumn("EMPS study"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                   TextColumn("{task.description}"), disable=args.no_progress) as pg:
         task = pg.add_task("", total=total)
         summary = emps.run_study(Path(args.out), data, args.samples, args.seed, args.jobs, designs,
                                  lambda text: pg.update(task, advance=1, description=text),
-                                 tuned=args.trials if args.tuned else None)
+                                 tuned=args.trials if args.tuned else None, force=args.force)
         pg.update(task, completed=total)
     print(emps.to_markdown(summary))
     print(f"wrote {Path(args.out).resolve()}/emps.md, emps.json, emps_runs.csv, emps_*.png")

@@ -69,7 +69,11 @@ multiplied by an independent uniform factor in [0.8, 1.2] (``numpy.random.defaul
 the same draws for every design), while every controller keeps the identified (nominal)
 values it was tuned with (:class:`NominalPlant`).  A failure is a run that diverges, whose
 solver fails, or whose command sits at the force limit on more than half of the samples (the
-loop is then held by the limiter, chattering bang-bang, whatever its tracking error).  ``frictionlab study emps`` writes ``emps.md`` (validation, rule, ranking),
+loop is then held by the limiter, chattering bang-bang, whatever its tracking error).  A run
+keeps its row of metrics only (never its channels): the study's memory is its processes' plus
+about :data:`ROW_BYTES` per run; :func:`estimate` gives its time and memory before any work and
+:func:`run_study` refuses (unless ``force``) a study beyond the limits of
+:mod:`frictionlab.sim.budget`.  ``frictionlab study emps`` writes ``emps.md`` (validation, rule, ranking),
 ``emps.json``, ``emps_runs.csv`` (every run), ``emps_validation.png``, ``emps_ranking.png``,
 ``emps_errors.png``; :func:`to_html` turns the folder into a report section.
 """
@@ -100,6 +104,7 @@ from ..scenarios.loader import Scenario
 from ..errors import ConfigError
 from ..controllers.registry import resolve
 from ..symbolic.builder import PlantInfo
+from ..sim import budget
 from .tuned import pool_map, tuned_gains
 import frictionlab as fl
 
@@ -525,8 +530,9 @@ def run_design(design: str, data_dir, factors=None, keep=False, gains=None) -> d
 
 
 def _task(args):
-    design, data_dir, j, factors, gains = args
-    row = run_design(design, data_dir, factors, gains=gains)
+    design, data_dir, j, factors, gains, force = args
+    with budget.forcing(force):      # a forced study forces its runs, in a worker process too
+        row = run_design(design, data_dir, factors, gains=gains)
     row["sample"] = j
     return row
 
@@ -536,7 +542,7 @@ def monte_carlo(designs, n: int, seed: int, data_dir=None, jobs: int = 1, progre
     ``gains[design]`` (controller overrides) when given."""
     d = str(find_data(data_dir))
     F = draw_factors(n, seed)
-    tasks = [(des, d, j, F[j], (gains or {}).get(des)) for des in designs for j in range(n)]
+    tasks = [(des, d, j, F[j], (gains or {}).get(des), budget.forced()) for des in designs for j in range(n)]
     if jobs > 1 and len(tasks) > 1:
         done = {}
         for i, row in pool_map(_task, tasks, jobs):      # workers that leave Ctrl-C to this process
@@ -609,14 +615,16 @@ def _tune_for_study(designs, d, out_dir, trials, jobs, progress):
 
 
 def run_study(out_dir=None, data_dir=None, n: int = 50, seed: int = 2019, jobs: int = 1, designs=None,
-              progress=None, tuned: int | None = None) -> dict:
+              progress=None, tuned: int | None = None, force: bool = False) -> dict:
     """Validate the twin, run every design nominally and over an ``n``-sample Monte Carlo; write
     the outputs into ``out_dir`` when given (module docstring).  Returns the summary dict.
+
+    A study whose :func:`estimate` exceeds the budget's limits is refused before any work
+    (:func:`check`) unless ``force``.
 
     ``tuned`` (trials): first tune every design on the twin (:func:`tune_designs`, cached in
     ``out_dir``) and rank at the tuned gains; the summary's ``tuned`` holds each design's gains
     and its nominal rms e at the rule's gains."""
-    t0 = time.perf_counter()
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ConfigError(f"seed must be an integer >= 0 (numpy's default_rng), got {short(seed)}")
     d = find_data(data_dir)
@@ -624,6 +632,13 @@ def run_study(out_dir=None, data_dir=None, n: int = 50, seed: int = 2019, jobs: 
     for des in designs:
         if des not in DESIGNS:
             raise DataError(f"unknown EMPS design {des!r} (known: {', '.join(DESIGNS)})")
+    check(designs, n, jobs, tuned, d, force)
+    with budget.forcing(force):
+        return _study(out_dir, d, n, seed, jobs, designs, progress, tuned)
+
+
+def _study(out_dir, d, n, seed, jobs, designs, progress, tuned) -> dict:
+    t0 = time.perf_counter()
     fx = data_facts(d)
     ident = identify_twin(d)
     tuning = {des: tuned_controller(des, fx, ident)[1] for des in designs}
@@ -652,6 +667,52 @@ def run_study(out_dir=None, data_dir=None, n: int = 50, seed: int = 2019, jobs: 
         write_outputs(summary, mc, val, keep, out_dir)
     summary["monte_carlo"] = mc
     return summary
+
+
+#: memory a Monte Carlo row takes in the study's process: its dict of metrics, factors, status and
+#: message with their share of the pool's bookkeeping (docs/engine.md, "Runaway work")
+ROW_BYTES = 2.0e3
+#: resident memory of the study's own process and of each worker process (numba, the kernels, the
+#: data; measured 0.40 GB and 0.33 GB with two designs)
+PROCESS_BYTES = 4.5e8
+WORKER_BYTES = 3.5e8
+
+
+def estimate(designs, n: int, jobs: int = 1, tuned: int | None = None, data_dir=None) -> dict:
+    """Up-front cost of a study: ``runs`` (nominal, ``n`` Monte Carlo samples and, with ``tuned``
+    trials, the tuning runs and the rule's run, per design), ``seconds`` (each design's run by
+    :func:`frictionlab.sim.budget.estimate`, the Monte Carlo and the tuning on ``jobs`` workers)
+    and ``memory_bytes`` (the processes, one output grid per worker, :data:`ROW_BYTES` per run)."""
+    d = find_data(data_dir)
+    jobs = max(1, int(jobs))
+    runs, seconds, grid = 0, 0.0, 0.0
+    per_design = 1 + int(n) + ((int(tuned) + 1) if tuned else 0)
+    for des in designs:
+        est = budget.estimate(compile_scenario(emps_scenario(des, d)))
+        runs += per_design
+        seconds += est.seconds * (1 + (per_design - 1) / jobs)
+        grid = max(grid, est.memory_bytes)
+    memory = PROCESS_BYTES + (jobs * WORKER_BYTES if jobs > 1 else 0.0) + jobs * grid + runs * ROW_BYTES
+    return {"runs": runs, "designs": len(designs), "samples": int(n), "jobs": jobs, "seconds": seconds,
+            "memory_bytes": memory}
+
+
+def check(designs, n: int, jobs: int = 1, tuned: int | None = None, data_dir=None, force: bool = False) -> dict:
+    """Refuse (ConfigError, one line with the estimate) a study whose :func:`estimate` exceeds
+    :data:`~frictionlab.sim.budget.REFUSE_SECONDS` or :data:`~frictionlab.sim.budget.REFUSE_BYTES`,
+    unless forced (``force``, ``--force``, :func:`~frictionlab.sim.budget.forcing`)."""
+    e = estimate(designs, n, jobs, tuned, data_dir)
+    over = []
+    if e["seconds"] > budget.REFUSE_SECONDS:
+        over.append(f"longer than {budget.human_time(budget.REFUSE_SECONDS)}")
+    if e["memory_bytes"] > budget.REFUSE_BYTES:
+        over.append(f"more memory than {budget.human_bytes(budget.REFUSE_BYTES)}")
+    if over and not (force or budget.forced()):
+        raise ConfigError(f"study emps: {e['runs']:,} runs ({e['designs']} designs × (1 + {n:,} samples"
+                          f"{' + tuning' if tuned else ''})) ≈ {budget.human_time(e['seconds'])} on {e['jobs']} "
+                          f"worker(s), memory ≈ {budget.human_bytes(e['memory_bytes'])} — {' and '.join(over)}: use "
+                          f"fewer --samples or designs (--only) or more --jobs; --force (force=True) runs it anyway")
+    return e
 
 
 def _g(v, fmt=".3g"):

@@ -24,7 +24,7 @@ import math
 import re
 import shutil
 import signal
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from multiprocessing import get_context
 from pathlib import Path
 
@@ -117,8 +117,14 @@ def _task(args):
     return tune_entry(*args)
 
 
+#: tasks submitted to the pool per worker at a time (more are submitted as these finish): the
+#: pool's futures and pickled arguments stay bounded, whatever the number of tasks
+IN_FLIGHT_PER_WORKER = 4
+
+
 def pool_map(fn, tasks, jobs: int):
-    """Yield ``(i, fn(tasks[i]))`` as each completes, in ``jobs`` spawned processes.  The workers
+    """Yield ``(i, fn(tasks[i]))`` as each completes, in ``jobs`` spawned processes, with at most
+    :data:`IN_FLIGHT_PER_WORKER` × ``jobs`` tasks submitted at a time.  The workers
     ignore SIGINT: Ctrl-C reaches the whole process group and only this process acts on it — it
     terminates the workers and re-raises — so no worker prints a KeyboardInterrupt traceback (a
     spawned worker spends seconds importing, where a SIGINT used to land).  The initializer is
@@ -126,10 +132,22 @@ def pool_map(fn, tasks, jobs: int):
     (pandas, matplotlib, sympy) before it runs, with SIGINT still live."""
     ex = ProcessPoolExecutor(jobs, mp_context=get_context("spawn"), initializer=signal.signal,
                              initargs=(signal.SIGINT, signal.SIG_IGN))
+    todo = iter(enumerate(tasks))
+    pending = {}
+
+    def submit():
+        for i, t in todo:
+            pending[ex.submit(fn, t)] = i
+            if len(pending) >= IN_FLIGHT_PER_WORKER * jobs:
+                return
+
     try:
-        futs = {ex.submit(fn, t): i for i, t in enumerate(tasks)}
-        for f in as_completed(futs):
-            yield futs[f], f.result()
+        submit()
+        while pending:
+            done, _ = wait(pending, return_when=FIRST_COMPLETED)
+            for f in done:
+                yield pending.pop(f), f.result()
+            submit()
     except BaseException:
         for p in list((getattr(ex, "_processes", None) or {}).values()):
             p.terminate()
