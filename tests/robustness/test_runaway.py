@@ -106,3 +106,69 @@ def test_builtin_runs_never_come_near_the_allowance():
     assert ro.status == stats.OK and st[stats.ST_ALLOWANCE] == 5e7
     assert st[stats.ST_PROJECTED] == pytest.approx(st[stats.ST_ACCEPTED], rel=0.05)
     assert np.isfinite(st[stats.ST_PROJECTED]) and st[stats.ST_PROJECTED] < 1e-3 * st[stats.ST_ALLOWANCE]
+
+
+# ---------------------------------------------------------------------------- a plugin's build
+DENSE = '''import sympy as sp
+import frictionlab as fl
+
+N = {n}
+
+
+class Dense(fl.Controller):
+    """N adapted states, each driven by the sum of all of them: a dense Jacobian."""
+
+    type = "dense-{n}"
+
+    def define(self, b):
+        k1 = b.param("k1", 50.0, "N·s/m", positive=True)
+        g = b.param("gamma", 0.1, "1", positive=True)
+        e, ed, r, xr_dd = b.errors(5.0)
+        s = [b.state(f"s{{i}}") for i in range(N)]
+        total = sp.Add(*s) if {dense} else 0
+        for i, si in enumerate(s):
+            b.derivative(si, -g * (si + 0.01 * total * sp.tanh(s[(i + 1) % N])) - g * r * sp.cos(i * b.x))
+        b.output(-k1 * r - 0.01 * sp.Add(*s))
+'''
+
+
+def _plugin(tmp_path, n, dense=True):
+    path = tmp_path / f"dense{n}_{int(dense)}.py"
+    path.write_text(DENSE.format(n=n, dense=dense))
+    return f"{path}:Dense"
+
+
+def test_the_build_estimate_counts_the_jacobian_pattern(tmp_path):
+    pd = compile_scenario(fl.scenario("baseline/pd"))
+    fr = budget.build_estimate(pd.friction, None)
+    # 30 densely coupled states: each derivative and the law depend on all 30 states and on x, ẋ
+    # (through r): 31 rows of 32 entries
+    setup = compile_scenario(fl.scenario("baseline/pd", **{"controller.type": _plugin(tmp_path, 30)}))
+    est = budget.build_estimate(setup.friction, setup.controller)
+    assert est.states == 2 + 1 + 30 and est.entries - fr.entries == 31 * 32
+    assert est.seconds == pytest.approx(budget.SECONDS_PER_JACOBIAN_ENTRY * est.entries)
+    # decoupled, 300 states cost less than 30 coupled ones per state: a few entries per row
+    setup = compile_scenario(fl.scenario("baseline/pd", **{"controller.type": _plugin(tmp_path, 300, dense=False)}))
+    loose = budget.build_estimate(setup.friction, setup.controller)
+    assert loose.entries - fr.entries < 4 * 301 and loose.seconds < 10.0 < budget.REFUSE_SECONDS
+    # the built-in loops are far below the limit (nn-lip, 104 states, is the largest)
+    nn = compile_scenario(fl.scenario("paper/nn-lip"))
+    assert budget.build_estimate(nn.friction, nn.controller).seconds < 0.01 * budget.REFUSE_SECONDS
+
+
+def test_a_densely_coupled_plugin_is_refused_before_its_build_unless_forced(tmp_path, monkeypatch, err):
+    ctl = _plugin(tmp_path, 40)
+    sc = fl.scenario("baseline/pd", **{"controller.type": ctl, "simulation.t_end": 0.2})
+    est = budget.build_estimate(*(lambda s: (s.friction, s.controller))(compile_scenario(sc)))
+    monkeypatch.setattr(budget, "REFUSE_SECONDS", est.seconds / 2)     # make 40 states "too many"
+    t0 = time.perf_counter()
+    with pytest.raises(fl.ConfigError) as ei:
+        fl.simulate(sc)
+    assert time.perf_counter() - t0 < 3.0               # before the symbolic Jacobian and numba
+    msg = str(ei.value)
+    for w in ("controller dense-40", "43 states", f"{est.entries:,} Jacobian entries", "--force"):
+        assert w in msg, (w, msg)
+    err(["run", "baseline/pd", "--set", f"controller.type={ctl}", "--set", "simulation.t_end=0.2"],
+        "43 states", "would take about", "--force")
+    res = fl.simulate(sc, force=True)                   # forced: built and run
+    assert res.status == "ok" and np.isfinite(res.metrics["rms_e"])

@@ -14,7 +14,9 @@ Nothing here runs a simulation: the numbers come from the validated settings alo
   the result's channels and the derived ones).
 * **Structure.** An RBF network (``controller.grid``/``centers_x``×``centers_v``, ``friction``
   ``n1 × n2``) gives one state or weight per centre; generating and compiling the loop costs
-  about :data:`SECONDS_PER_CENTRE` per centre the first time.
+  about :data:`SECONDS_PER_CENTRE` per centre the first time.  Any definition (a user's plugin
+  with hundreds of coupled states): :func:`build_estimate` from the Jacobian's pattern, checked
+  before a loop is generated (:func:`check_build`).
 
 Above :data:`REFUSE_SECONDS` or :data:`REFUSE_BYTES` the run is refused with the estimate and
 the key to change, unless forced (``force=True``, ``--force``); above :data:`ANNOUNCE_SECONDS`
@@ -24,8 +26,12 @@ from __future__ import annotations
 
 import contextlib
 import contextvars
+import inspect
 import math
+import os
 from dataclasses import dataclass
+
+import sympy as sp
 
 from ..errors import ConfigError, SolverError
 from ..trajectories import KINDS
@@ -33,6 +39,10 @@ from ..trajectories import KINDS
 SECONDS_PER_STEP = 2.0e-6
 SECONDS_PER_STEP_STATE = 0.15e-6
 SECONDS_PER_CENTRE = 0.12
+#: generating and compiling a loop (symbolic Jacobian, common sub-expressions, printing, numba) per
+#: structural non-zero of its Jacobian (docs/engine.md, "Runaway work": densely coupled plugin
+#: controllers of 100–800 states)
+SECONDS_PER_JACOBIAN_ENTRY = 2.0e-4
 #: lower bound of adaptive steps per period of a periodic desired trajectory
 STEPS_PER_PERIOD = 8.0
 #: typical adaptive (Radau, rtol 1e-5 … 1e-8) steps per period: 300–500 on the built-in 1 Hz
@@ -274,3 +284,53 @@ def check_structure(data: dict, force: bool | None = None) -> None:
             raise ConfigError(f"{key} gives {n:,} RBF centres (one state or weight each): generating and compiling "
                               f"that loop would take about {human_time(secs)}; use fewer centres, or --force "
                               f"(force=True) to go ahead")
+
+
+# ------------------------------------------------------------------------------ a definition's build
+@dataclass(frozen=True)
+class BuildEstimate:
+    """Up-front cost of generating a loop from its definitions (:func:`build_estimate`).
+
+    Attributes
+    ----------
+    states : int
+        States of the definitions (plus x, ẋ of the plant).
+    entries : int
+        Structural non-zeros of the Jacobian: per derivative (and the control law, which drives
+        ẍ), the states and x, ẋ it depends on.
+    seconds : float
+        ``SECONDS_PER_JACOBIAN_ENTRY × entries``.
+    """
+
+    states: int
+    entries: int
+    seconds: float
+
+
+def build_estimate(*definitions) -> BuildEstimate:
+    """The :class:`BuildEstimate` of the loop of ``definitions`` (friction model, controller;
+    None skipped), read from their expressions' free symbols before any differentiation."""
+    defs = [d for d in definitions if d is not None]
+    cols = {st.symbol for d in defs for st in d.states}
+    for d in defs:
+        cols |= {s for nm, s in d.inputs.symbols().items() if nm in ("x", "v")}
+    rows = [sp.sympify(e) for d in defs for e in (*d.derivs, d.output)]
+    entries = sum(len(e.free_symbols & cols) for e in rows)
+    n = 2 + sum(len(d.states) for d in defs)
+    return BuildEstimate(n, entries, SECONDS_PER_JACOBIAN_ENTRY * entries)
+
+
+def check_build(friction, controller, force: bool | None = None) -> BuildEstimate:
+    """Refuse (ConfigError) generating a loop whose :func:`build_estimate` is above
+    :data:`REFUSE_SECONDS`, unless forced; called before a loop that is not cached is generated."""
+    force = forced() if force is None else (force or forced())
+    est = build_estimate(friction, controller)
+    if est.seconds > REFUSE_SECONDS and not force:
+        big = max((d for d in (controller, friction) if d is not None), key=lambda d: len(d.states))
+        src = getattr(inspect.getmodule(big.cls), "__file__", None) if big.cls is not None else None
+        who = f"{big.kind} {big.type}" + (f" ({os.path.basename(src)})" if src else "")
+        raise ConfigError(f"{who}: {est.states:,} states with {est.entries:,} Jacobian entries — generating and "
+                          f"compiling its loop would take about "
+                          f"{human_time(est.seconds)} (limit {human_time(REFUSE_SECONDS)}); use fewer or less coupled "
+                          f"states, or --force (force=True) to go ahead")
+    return est

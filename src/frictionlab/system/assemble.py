@@ -27,6 +27,7 @@ import numpy as np
 
 from ..errors import FrictionlabError, reason
 from ..plugins import defined_wrong, is_user_class
+from ..sim.budget import check_build
 from ..symbolic.builder import Definition
 from ..symbolic.codegen import build_module
 from .closed_loop import event_kernels, filippov_term, rhs_kernels
@@ -168,6 +169,7 @@ def get_system(friction, controller=None, filippov: bool = True, phase: bool = T
             if rec is not None:
                 sysm = System(friction, controller, **rec)
             else:
+                check_build(friction, controller)     # refused before the expensive work, unless forced
                 sysm = build_system(friction, controller, filippov, phase, share)
                 stored.save(k, sysm)
         except FrictionlabError:
