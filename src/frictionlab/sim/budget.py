@@ -41,8 +41,8 @@ SECONDS_PER_STEP_STATE = 0.15e-6
 SECONDS_PER_CENTRE = 0.12
 #: generating and compiling a loop (symbolic Jacobian, common sub-expressions, printing, numba) per
 #: structural non-zero of its Jacobian (docs/engine.md, "Runaway work": densely coupled plugin
-#: controllers of 100–800 states)
-SECONDS_PER_JACOBIAN_ENTRY = 2.0e-4
+#: controllers of 100–800 states, CPU)
+SECONDS_PER_JACOBIAN_ENTRY = 2.3e-4
 #: lower bound of adaptive steps per period of a periodic desired trajectory
 STEPS_PER_PERIOD = 8.0
 #: typical adaptive (Radau, rtol 1e-5 … 1e-8) steps per period: 300–500 on the built-in 1 Hz

@@ -163,13 +163,15 @@ def get_system(friction, controller=None, filippov: bool = True, phase: bool = T
     key = (fingerprint(friction), fingerprint(controller), filippov, phase, share)
     sysm = _SYSTEMS.get(key)
     if sysm is None:
+        # refused before the expensive work, unless forced: the Jacobian, and already the content key
+        # of the store (the text of every expression: 185 s CPU for 1,200 densely coupled states)
+        check_build(friction, controller)
         try:
             k = stored.key(friction, controller, (filippov, phase, share))
             rec = stored.load(k)
             if rec is not None:
                 sysm = System(friction, controller, **rec)
             else:
-                check_build(friction, controller)     # refused before the expensive work, unless forced
                 sysm = build_system(friction, controller, filippov, phase, share)
                 stored.save(k, sysm)
         except FrictionlabError:
