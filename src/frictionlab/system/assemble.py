@@ -27,6 +27,7 @@ import numpy as np
 
 from ..errors import FrictionlabError, reason
 from ..plugins import defined_wrong, is_user_class
+from ..sim.budget import check_build
 from ..symbolic.builder import Definition
 from ..symbolic import native
 from ..symbolic.codegen import build_module
@@ -168,6 +169,9 @@ def get_system(friction, controller=None, filippov: bool = True, phase: bool = T
     key = (fingerprint(friction), fingerprint(controller), filippov, phase, share)
     sysm = _SYSTEMS.get(key)
     if sysm is None:
+        # refused before the expensive work, unless forced: the Jacobian, and already the content key
+        # of the store (the text of every expression: 185 s CPU for 1,200 densely coupled states)
+        check_build(friction, controller)
         try:
             k = stored.key(friction, controller, (filippov, phase, share))
             rec = stored.load(k)
