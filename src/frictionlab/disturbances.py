@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from . import _numba_cache  # noqa: F401 - before numba: the package-wide stamp of its cache
 from numba import njit
 
 from .errors import ConfigError

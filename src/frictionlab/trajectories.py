@@ -41,6 +41,7 @@ import os
 from pathlib import Path
 
 import numpy as np
+from . import _numba_cache  # noqa: F401 - before numba: the package-wide stamp of its cache
 from numba import njit
 
 from .errors import ConfigError

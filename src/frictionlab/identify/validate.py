@@ -21,6 +21,7 @@ measured motor force gtau·vir and the inverse model sees them.
 from __future__ import annotations
 
 import numpy as np
+from .. import _numba_cache  # noqa: F401 - before numba: the package-wide stamp of its cache
 from numba import njit
 
 from ..errors import DataError

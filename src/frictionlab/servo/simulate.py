@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 
+from .. import _numba_cache  # noqa: F401 - before numba: the package-wide stamp of its cache
 import numba as nb
 import numpy as np
 

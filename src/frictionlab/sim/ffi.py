@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import numpy as np
 from llvmlite import ir
+from .. import _numba_cache  # noqa: F401 - before numba: the package-wide stamp of its cache
 from numba import njit, types
 from numba.extending import intrinsic
 

@@ -27,6 +27,7 @@ Parameters travel in the kernel's parameter vector, so a new value never recompi
 from __future__ import annotations
 
 import numpy as np
+from .. import _numba_cache  # noqa: F401 - before numba: the package-wide stamp of its cache
 from numba import njit
 from ..reference_ode import solve_ivp
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
+from .. import _numba_cache  # noqa: F401 - before numba: the package-wide stamp of its cache
 from numba import njit
 from ..reference_ode import solve_ivp
 

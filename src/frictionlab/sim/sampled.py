@@ -65,6 +65,7 @@ import math
 from collections import namedtuple
 
 import numpy as np
+from .. import _numba_cache  # noqa: F401 - before numba: the package-wide stamp of its cache
 from numba import njit
 
 from ..system.slots import NOUT, O_F, O_U, W_DIR, W_F, W_SV_GZ, W_SV_R, W_TS, W_U, W_VM, W_XM

@@ -26,6 +26,7 @@ import tempfile
 import threading
 from pathlib import Path
 
+from .. import _numba_cache  # noqa: F401 - before numba: the package-wide stamp of its cache
 from numba import carray, cfunc, types
 
 from ..disturbances import disturbance

@@ -1,6 +1,7 @@
 """Helpers the generated modules import (compiled into every generated function)."""
 from __future__ import annotations
 
+from .. import _numba_cache  # noqa: F401 - before numba: the package-wide stamp of its cache
 from numba import carray, njit
 
 from ..disturbances import disturbance

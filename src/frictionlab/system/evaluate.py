@@ -22,6 +22,7 @@ evaluates the same generated code as the engine.
 from __future__ import annotations
 
 import numpy as np
+from .. import _numba_cache  # noqa: F401 - before numba: the package-wide stamp of its cache
 from numba import njit
 
 from ..config import Section

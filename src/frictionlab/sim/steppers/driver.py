@@ -44,6 +44,7 @@ from __future__ import annotations
 from collections import namedtuple
 
 import numpy as np
+from ... import _numba_cache  # noqa: F401 - before numba: the package-wide stamp of its cache
 from numba import njit
 
 from ..ffi import F_EVENTS, F_JUMP, F_RHS, N_EVENTS, NOUT, OUT_TV, apply_jump, call

@@ -8,6 +8,7 @@ real or complex matrix; they are the ones the C export writes out (``export/c.py
 from __future__ import annotations
 
 import numpy as np
+from ... import _numba_cache  # noqa: F401 - before numba: the package-wide stamp of its cache
 from numba import njit
 
 from ..ffi import F_JAC, F_RHS, call
