@@ -29,7 +29,7 @@ from ..plugins import instantiate, load_object
 from ..sim.sampled import DISCRETIZATION
 from ..sim.sampled import VELOCITY
 from ..controllers.registry import resolve as resolve_controller
-from ..symbolic.builder import PlantInfo
+from ..symbolic.builder import Definition, PlantInfo
 from ..disturbances import from_section
 
 SECTIONS = ("meta", "plant", "friction", "trajectory", "initial", "controller", "simulation", "sensor", "actuator",
@@ -373,7 +373,7 @@ def _friction(sec: Section, root):
     return model.build(sec)
 
 
-def _chain(d: dict, sim: dict, m: float) -> dict:
+def chain_settings(d: dict, sim: dict, m: float) -> dict:
     """The sampled loop's [sensor], [actuator] and controller.discretization/m_nominal settings.
 
     In the continuous loop every one of these keys is a ConfigError naming it.
@@ -450,41 +450,14 @@ def _compile(sc: Scenario, controller) -> Setup:
     m = next(k for k in schema.PLANT if k.name == "m").read(pl)
     pl.done()
 
-    fr = _friction_section(d, sc.root)
-    friction = guarded(fr, "friction.model", lambda: _friction(fr, sc.root))
-    fr.done()
+    friction = _defined_friction(_friction_section(d, sc.root), sc.root)   # (warnings: stacklevel from here)
 
     tr = Section("trajectory", d.get("trajectory"))
     traj_code, tp = traj_from_section(tr, sc.root)
     tr.done()
 
-    ini = Section("initial", d.get("initial"))
-    y0 = [ini.number("x", 0.0), ini.number("v", 0.0)]
-    zmax = friction.info.get("z_max")
-    for s in friction.states:
-        val = ini.number(s.name, s.init)
-        if s.name == "z" and zmax is not None and abs(val) > zmax:
-            raise ConfigError(f"initial.z = {val!r} violates Lemma 2.1's |z(0)| <= 1/alpha_min = {zmax:.4g} m")
-        y0.append(val)
-    if "z" in ini.data and "z" not in friction.state_names:
-        ini.used.add("z")
-        if ini.data["z"] != 0:
-            raise ConfigError(f"initial.z = {ini.data['z']!r}: the friction model {friction.type!r} has no "
-                              f"bristle state z (it must be 0 or absent)")
-    ini.done()
-
-    ct = Section("controller", d.get("controller"))
-    for key in ("discretization", "m_nominal"):   # the sampled loop's, read by _chain
-        ct.used.add(key)
-    if controller is None:
-        ctype = ct.data.get("type", "pd")
-        ct.used.add("type")
-        cobj = resolve_controller(ctype, sc.root)
-    else:
-        ct.used.add("type")
-        cobj = resolve_controller(controller)
-    cdef = guarded(ct, "controller.type", lambda: cobj.build(ct, PlantInfo(m, friction)))
-    ct.done()
+    y0 = initial_state(d, friction)
+    cdef, cobj = controller_definition(d, sc.root, m, friction, controller)
 
     si = Section("simulation", d.get("simulation"))
     sim = {k.name: k.read(si) for k in schema.SIMULATION}
@@ -501,10 +474,59 @@ def _compile(sc: Scenario, controller) -> Setup:
     if not math.isfinite(sim["t_end"] / sim["dt_out"]) or sim["t_end"] / sim["dt_out"] > 5e6:
         raise ConfigError(f"simulation.t_end = {sim['t_end']:g} s at simulation.dt_out = {sim['dt_out']:g} s gives "
                           f"{sim['t_end'] / sim['dt_out']:.3g} output points (limit 5e6): use a larger dt_out")
-    chain = _chain(d, sim, m)
+    chain = chain_settings(d, sim, m)
 
     ds = Section("disturbance", d.get("disturbance"))
     dist = from_section(ds, sim["t_end"])
     ds.done()
     return Setup(sc.name, m, friction, traj_code, tp, np.array(y0, dtype=np.float64), cdef, cobj, sim,
                  chain, dist)
+
+
+def friction_definition(d: dict, root) -> Definition:
+    """The plant friction model's definition from the sections ``d`` (axis file merged in):
+    [friction] validated and built (its values, ranges and rules)."""
+    return _defined_friction(_friction_section(d, root), root)
+
+
+def _defined_friction(fr: Section, root) -> Definition:
+    friction = guarded(fr, "friction.model", lambda: _friction(fr, root))
+    fr.done()
+    return friction
+
+
+def initial_state(d: dict, friction: Definition) -> list:
+    """[initial] validated against the friction model: [x (m), ẋ (m/s), friction states…] at t = 0."""
+    ini = Section("initial", d.get("initial"))
+    y0 = [ini.number("x", 0.0), ini.number("v", 0.0)]
+    zmax = friction.info.get("z_max")
+    for s in friction.states:
+        val = ini.number(s.name, s.init)
+        if s.name == "z" and zmax is not None and abs(val) > zmax:
+            raise ConfigError(f"initial.z = {val!r} violates Lemma 2.1's |z(0)| <= 1/alpha_min = {zmax:.4g} m")
+        y0.append(val)
+    if "z" in ini.data and "z" not in friction.state_names:
+        ini.used.add("z")
+        if ini.data["z"] != 0:
+            raise ConfigError(f"initial.z = {ini.data['z']!r}: the friction model {friction.type!r} has no "
+                              f"bristle state z (it must be 0 or absent)")
+    ini.done()
+    return y0
+
+
+def controller_definition(d: dict, root, m: float, friction: Definition, controller=None):
+    """``(definition, controller object)`` of [controller] on the plant of mass ``m`` (kg) with
+    ``friction`` (``controller``: a class or instance in place of ``[controller] type``)."""
+    ct = Section("controller", d.get("controller"))
+    for key in ("discretization", "m_nominal"):   # the sampled loop's, read by chain_settings
+        ct.used.add(key)
+    if controller is None:
+        ctype = ct.data.get("type", "pd")
+        ct.used.add("type")
+        cobj = resolve_controller(ctype, root)
+    else:
+        ct.used.add("type")
+        cobj = resolve_controller(controller)
+    cdef = guarded(ct, "controller.type", lambda: cobj.build(ct, PlantInfo(m, friction)))
+    ct.done()
+    return cdef, cobj

@@ -262,6 +262,25 @@ def _metrics_verdict(setup, t, e, xd, U, tv_u, window):
     return metrics, status, why
 
 
+#: the last desired trajectory :func:`run_metrics` evaluated: (kind, tp bytes, t bytes) → read-only array
+_DESIRED: dict = {}
+
+
+def _desired_once(kind, tp, t) -> np.ndarray:
+    """:func:`~frictionlab.trajectories.desired_grid` of ``(kind, tp, t)``, kept for the next run
+    on the same trajectory and grid (every run of a sweep that varies no trajectory key): the
+    same array, bit for bit, without evaluating the trajectory at every output point again
+    (0.4 ms of a 10-s paper/lugre-1 run).  Read-only: its users only subtract it."""
+    key = (int(kind), np.asarray(tp, dtype=np.float64).tobytes(), t.tobytes())
+    D = _DESIRED.get(key)
+    if D is None:
+        D = desired_grid(kind, tp, t)
+        D.flags.writeable = False
+        _DESIRED.clear()
+        _DESIRED[key] = D
+    return D
+
+
 def run_metrics(setup, t, Y, U, FF, tv_u=None, extra=None) -> tuple[dict, str, str]:
     """``(metrics, status, status_message)`` of a run, as :func:`make_result` gives them, without
     building its channels (a sweep keeps only these): the same arrays reach the same functions,
@@ -270,7 +289,7 @@ def run_metrics(setup, t, Y, U, FF, tv_u=None, extra=None) -> tuple[dict, str, s
     DivergenceError naming the channel)."""
     arrays = (Y, U, FF, *((extra or {}).values()))
     own = type(setup.controller_obj).channels is not Controller.channels
-    D = None if own else desired_grid(setup.traj_kind, setup.traj_params, np.asarray(t, dtype=np.float64))
+    D = None if own else _desired_once(setup.traj_kind, setup.traj_params, np.asarray(t, dtype=np.float64))
     lam = error_filter(setup.controller)
     e = None if D is None else Y[:, 0] - D[:, 0]
     derived = () if D is None else (D, e, Y[:, 1] - D[:, 1]) if lam is None else (D, e, (Y[:, 1] - D[:, 1]) + lam * e)

@@ -138,7 +138,12 @@ def simulate_metrics(sc: Scenario) -> tuple[dict, str, str]:
     channels): what a sweep keeps of a run, the same numbers bit for bit
     (:func:`~frictionlab.sim.result.run_metrics`).  Raises as :func:`simulate` does; the budget
     check follows the caller's :func:`~frictionlab.sim.budget.forcing`."""
-    setup = compile_scenario(sc)
+    return setup_metrics(compile_scenario(sc))
+
+
+def setup_metrics(setup: Setup) -> tuple[dict, str, str]:
+    """:func:`simulate_metrics` of a validated scenario (a ``Setup``, e.g. one a sweep made from
+    its base by :mod:`frictionlab.sweep.values`)."""
     budget.check(setup, False, None)
     if setup.sim["solver"] == "reference":
         res = simulate_reference(setup)

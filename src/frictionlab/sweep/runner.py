@@ -31,7 +31,8 @@ from ..sim.budget import forced
 from ..sim.verdict import STATUSES as VERDICT_STATUSES
 from .spec import SweepSpec, load_spec
 from .store import SweepStore
-from ..sim.simulate import simulate, simulate_metrics
+from ..sim.simulate import setup_metrics, simulate
+from .values import plan_for
 from ..sim.budget import forcing
 from ..outpath import check_output
 from ..scenarios.loader import compile_scenario
@@ -63,7 +64,10 @@ def run_one(base, overrides: dict, full: bool = False) -> dict:
 
     The metrics come from :func:`~frictionlab.sim.simulate.simulate_metrics` (no Result is
     built: a sweep keeps only metrics), the same numbers bit for bit as ``simulate(...).metrics``
-    — which ``full=True`` uses instead.
+    — which ``full=True`` uses instead.  When every key of ``overrides`` is a parameter value,
+    the run's Setup is made from the base's by the sweep's value plan
+    (:mod:`frictionlab.sweep.values`: the structure is kept, only the values change) instead of
+    ``base.with_overrides(overrides)``; same inputs to the engine, bit for bit.
 
     Never raises for a run's own failure: a :class:`~frictionlab.errors.DivergenceError` gives
     ``status = "diverged"`` (the solution blew up), a :class:`~frictionlab.errors.SolverError`
@@ -73,12 +77,16 @@ def run_one(base, overrides: dict, full: bool = False) -> dict:
     """
 
     try:
-        sc = base.with_overrides(overrides)
-        if full:
-            res = simulate(sc)
-            metrics, status, why = res.metrics, res.status, res.info.get("status_message", "")
-        else:
-            metrics, status, why = simulate_metrics(sc)
+        setup = None if full else _planned_setup(base, overrides)
+        if setup is None:
+            sc = base.with_overrides(overrides)
+            if full:
+                res = simulate(sc)
+                metrics, status, why = res.metrics, res.status, res.info.get("status_message", "")
+            else:
+                setup = compile_scenario(sc)
+        if setup is not None:
+            metrics, status, why = setup_metrics(setup)
     except DivergenceError as exc:
         return {"status": "diverged", "message": str(exc)}
     except SolverError as exc:
@@ -93,7 +101,7 @@ def run_one(base, overrides: dict, full: bool = False) -> dict:
     for k, v in metrics.items():
         if isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool):
             row[k] = float(v)
-    engine = sc.get("simulation.solver", "engine") != "reference"
+    engine = (setup.sim["solver"] if setup is not None else sc.get("simulation.solver", "engine")) != "reference"
     if not engine:                              # scipy counts no steps: those columns stay empty
         for k in ENGINE_METRICS:
             row.pop(k, None)
@@ -101,6 +109,19 @@ def run_one(base, overrides: dict, full: bool = False) -> dict:
     if bad:
         return {"status": "error", "message": f"metric {bad[0]} is {row.get(bad[0], 'missing')} for an ok run"}
     return row
+
+
+def _planned_setup(base, overrides: dict):
+    """The run's Setup made by the sweep's :class:`~frictionlab.sweep.values.ValuePlan` of
+    ``base`` and these keys, or None: no plan (a key that is not a parameter value), or a sample
+    the plan cannot make — the full path then runs it and reports what is wrong."""
+    plan = plan_for(base, overrides) if overrides else None
+    if plan is None:
+        return None
+    try:
+        return plan.setup_of(overrides)
+    except Exception:  # noqa: BLE001 - the full path says why, exactly as it would alone
+        return None
 
 
 def run_batch(base, keys: tuple, batch: list, run_fn=None, force: bool = False) -> list[dict]:
@@ -141,19 +162,27 @@ def run_batch(base, keys: tuple, batch: list, run_fn=None, force: bool = False) 
 
 
 def rows_frame(rows: list[dict], keys: tuple) -> pd.DataFrame:
-    """Rows → DataFrame with a stable column order; metrics NaN for non-ok rows."""
-    df = pd.DataFrame(rows)
-    for m in METRIC_COLUMNS:
-        if m not in df:
-            df[m] = np.nan
+    """Rows → DataFrame with a stable column order; metrics NaN for non-ok rows.
+
+    Built column by column (the driver does this for every finished batch, on the cores the
+    workers run on): ``run`` int64, ``message`` str, the inputs, ``status`` and ``run_time_s`` as
+    pandas infers them, every other column float64 — the frame ``pd.DataFrame(rows)`` gives
+    after those conversions, at a quarter of its cost."""
     front = list(_front(keys))
-    rest = [c for c in df.columns if c not in front]
-    df["run"] = df["run"].astype("int64")
-    df["message"] = (df["message"] if "message" in df else pd.Series("", index=df.index)).fillna("").astype(str)
-    for c in (*METRIC_COLUMNS, *rest):
-        if c not in keys and c not in ("status", "message"):
-            df[c] = df[c].astype("float64")
-    return df[front + rest]
+    rest = [c for c in dict.fromkeys(c for r in rows for c in r) if c not in front]
+    inferred = {*keys, "status", "run_time_s"}
+    data = {}
+    for c in front + rest:
+        col = [r.get(c, math.nan) for r in rows]
+        if c == "run":
+            data[c] = np.array(col, dtype=np.int64)
+        elif c == "message":
+            data[c] = pd.Series(col, dtype=object).fillna("").astype(str)
+        elif c in inferred:
+            data[c] = pd.Series(col)
+        else:
+            data[c] = np.array(col, dtype=np.float64)
+    return pd.DataFrame(data)
 
 
 @dataclass
@@ -248,6 +277,13 @@ def _quiet_distributed(warnings_too: bool = True):
 #: worker's statistical profiler off: it samples the task thread's stack every 10 ms (the dashboard's
 #: profile), Python work in every run of a sweep that nobody looks at
 _WORKER_ENV = {"DASK_LOGGING__DISTRIBUTED": "critical", "DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED": "False"}
+#: the local cluster's periodic housekeeping, slowed: the event-loop health tick (20 ms), the
+#: system monitor (500 ms) and the nannies' memory monitor (100 ms) ran in every process of the
+#: cluster — the scheduler's among them in the driver — on the cores the runs need (the driver's
+#: scheduler and comm threads: 53 → 26 ms of CPU per second of a 2-worker sweep, load ~4)
+HOUSEKEEPING = {"distributed.admin.tick.interval": "1s", "distributed.admin.system-monitor.interval": "5s",
+                "distributed.worker.memory.monitor-interval": "1s"}
+_WORKER_ENV.update({"DASK_" + k.upper().replace(".", "__").replace("-", "_"): v for k, v in HOUSEKEEPING.items()})
 #: set in the worker processes of a sweep's own local cluster (:func:`_quick_exit_at_close`)
 OWN_WORKER_ENV = "FRICTIONLAB_SWEEP_WORKER"
 _WORKER_ENV[OWN_WORKER_ENV] = "1"
@@ -331,7 +367,7 @@ def dask_client(scheduler: str | None = None, workers: int | None = None, client
     n = workers or os.cpu_count() or 1
     if n < 1:
         raise ConfigError(f"--workers must be >= 1, got {n!r}")
-    with _quiet_distributed(), _children_ignore_sigint():
+    with _quiet_distributed(), _children_ignore_sigint(), distributed.dask.config.set(HOUSEKEEPING):
         cluster = distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                                            dashboard_address="127.0.0.1:0", host="127.0.0.1")
         c = distributed.Client(cluster)
