@@ -52,7 +52,7 @@ def test_rows_of_the_plan_equal_the_full_path_bit_for_bit(lugre1, monkeypatch):
     samples = [{"friction.fs": 1.31, "plant.m": 0.83}, {"friction.fs": 1.62, "plant.m": 1.17},
                {"friction.fs": 1.08, "plant.m": 0.95}]
     planned = [run_one(lugre1, ov) for ov in samples]
-    monkeypatch.setattr("frictionlab.sweep.runner.plan_for", lambda base, ov: None)
+    monkeypatch.setattr("frictionlab.sweep.batch.plan_for", lambda base, ov: None)
     for ov, row in zip(samples, planned):
         full = run_one(lugre1, ov)
         _same_row(row, full)
@@ -64,7 +64,7 @@ def test_a_batch_uses_the_plan_and_gives_the_full_paths_rows(lugre1, monkeypatch
     batch = [(0, (1.2, 0.9, 45.0)), (1, (1.7, 1.1, 55.0)), (2, (1.4, 1.0, 50.0))]
     assert values.plan_for(lugre1, dict(zip(keys, batch[0][1]))).rebuild_controller
     fast = run_batch(lugre1, keys, batch)
-    monkeypatch.setattr("frictionlab.sweep.runner.plan_for", lambda base, ov: None)
+    monkeypatch.setattr("frictionlab.sweep.batch.plan_for", lambda base, ov: None)
     full = run_batch(lugre1, keys, batch)
     for a, b in zip(fast, full):
         _same_row(a, b)

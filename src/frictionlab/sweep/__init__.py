@@ -10,12 +10,22 @@ See :mod:`frictionlab.sweep.spec` for the TOML format and :mod:`frictionlab.swee
 the output folder. The package is callable: ``fl.sweep(spec, out)`` is :func:`~frictionlab.sweep.api.sweep`
 (``run_sweep`` and the summary, as ``frictionlab sweep`` writes them).
 """
+import importlib
+
 from .._callable import make_callable
-from .api import sweep
-from .runner import METRIC_COLUMNS, SweepOutcome, auto_batch_size, run_batch, run_one, run_sweep
-from .spec import DISTRIBUTIONS, Distribution, SweepSpec, load_spec
-from .store import SweepStore
-from .summary import make_figures, print_summary, summarize, write_summary
+
+#: public name → the submodule that defines it, imported on first use: a Dask worker that
+#: unpickles its task (frictionlab.sweep.batch.run_batch) imports this package, and needs none
+#: of the driver's pandas, Parquet store and summary
+_LAZY = {
+    "sweep": "api",
+    "METRIC_COLUMNS": "batch", "run_batch": "batch", "run_one": "batch",
+    "SweepOutcome": "runner", "auto_batch_size": "runner", "run_sweep": "runner",
+    "DISTRIBUTIONS": "spec", "Distribution": "spec", "SweepSpec": "spec", "load_spec": "spec",
+    "SweepStore": "store",
+    "make_figures": "summary", "print_summary": "summary", "summarize": "summary", "write_summary": "summary",
+}
+_SUBMODULES = ("api", "batch", "cli", "runner", "spec", "store", "summary", "values")
 
 __all__ = [
     "DISTRIBUTIONS", "Distribution", "METRIC_COLUMNS", "SweepOutcome", "SweepSpec", "SweepStore",
@@ -23,4 +33,25 @@ __all__ = [
     "run_sweep", "summarize", "sweep", "write_summary",
 ]
 
-make_callable(__name__, sweep)
+
+def __getattr__(name):
+    if name in _SUBMODULES:
+        return importlib.import_module(f"{__name__}.{name}")
+    mod = _LAZY.get(name)
+    if mod is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{mod}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY) | set(_SUBMODULES))
+
+
+def _sweep(*args, **kwargs):
+    """``fl.sweep(spec, out, ...)``: :func:`frictionlab.sweep.api.sweep`."""
+    return __getattr__("sweep")(*args, **kwargs)
+
+
+make_callable(__name__, _sweep)
