@@ -142,7 +142,7 @@ class DataclassModel(FrictionModel):
         declared = {p.name: (list(p.symbols) if p.is_vector else p.symbols[0]) for p in b.params[n_params:]}
         declared.update((k, o.value) for k, o in list(b.options.items())[n_options:])
         values = b.values()
-        obj = self.params_class(**{k: values[k] for k in self.params_class.FIELDS})
+        obj = self.params_class.declared(values)
         b.info["params_object"] = obj
         self.physics(b, SimpleNamespace(**declared), obj)
         if self.LOAD_FORM:
@@ -226,6 +226,16 @@ class ModelParams:
         cls.__doc__ = _with_parameters(cls.__doc__ or "", _parameters_section(b))
         dataclasses.dataclass(frozen=True)(cls)
         model.params_class = cls
+
+    @classmethod
+    def declared(cls, values: dict):
+        """The parameter object of ``values`` that a build has just read and checked by this
+        same declaration (:meth:`DataclassModel.define`): what ``cls(**values)`` gives, without
+        running the declaration a second time."""
+        obj = object.__new__(cls)
+        for n in cls.FIELDS:
+            object.__setattr__(obj, n, values[n])
+        return obj
 
     def __post_init__(self):
         given = {}

@@ -149,6 +149,26 @@ def holds(condition, values: dict) -> bool:
     return bool(f(*(values[s] for s in used)))
 
 
+#: the text of a rule by (condition, the parameters' names and symbols): printed once, not at every build
+_RULE_TEXTS: dict = {}
+
+
+def _rule_text(condition, params) -> str:
+    """The condition of a ``b.require`` in the parameters' names (a vector's entries as ``name_i``)."""
+    if isinstance(condition, bool):
+        return ""
+    key = (condition, tuple((p.name, p.is_vector, p.symbols) for p in params))
+    text = _RULE_TEXTS.get(key)
+    if text is None:
+        names = {s: sp.Symbol(p.name if not p.is_vector else f"{p.name}_{i}")
+                 for p in params for i, s in enumerate(p.symbols)}
+        text = sp.sstr(sp.sympify(condition).xreplace(names))
+        if len(_RULE_TEXTS) > 4096:
+            _RULE_TEXTS.clear()
+        _RULE_TEXTS[key] = text
+    return text
+
+
 class Inputs:
     """The input symbols a definition may use (SI units).
 
@@ -392,9 +412,7 @@ class Builder:
         names, a vector's entries as ``name_i``).
         """
         if text is None:
-            names = {s: sp.Symbol(p.name if not p.is_vector else f"{p.name}_{i}")
-                     for p in self.params for i, s in enumerate(p.symbols)}
-            text = "" if isinstance(condition, bool) else sp.sstr(sp.sympify(condition).xreplace(names))
+            text = _rule_text(condition, self.params)
         req = Requirement(condition, message, text)
         self.requires.append(req)
         values = {s: v for p in self.params for s, v in zip(p.symbols, p.value)}
