@@ -83,11 +83,9 @@ def _planned_setup(base, overrides: dict):
     """The run's Setup made by the sweep's :class:`~frictionlab.sweep.values.ValuePlan` of
     ``base`` and these keys, or None: no plan (a key that is not a parameter value), or a sample
     the plan cannot make — the full path then runs it and reports what is wrong."""
-    plan = plan_for(base, overrides) if overrides else None
-    if plan is None:
-        return None
     try:
-        return plan.setup_of(overrides)
+        plan = plan_for(base, overrides) if overrides else None
+        return None if plan is None else plan.setup_of(overrides)
     except Exception:  # noqa: BLE001 - the full path says why, exactly as it would alone
         return None
 
