@@ -32,6 +32,10 @@ Run on demand (``.venv/bin/python benchmarks/sweep.py``); never part of the test
     the whole command and of the loop), how busy the workers were (Σ run time / (workers × loop
     time): the rest is start-up of the workers' kernels, scheduling gaps and the driver) and the
     machine's load before and after each command.
+``cpu``
+    The CPU time of a run of the sweep's run function in one process, split into the compiled
+    loop and the rest (the value plan against the full ``with_overrides`` path, interleaved;
+    ``--inprocess-runs``): the per-run Python, measured so that the machine's load moves it little.
 ``inprocess``
     The scheduling overhead: the same sweep on an in-process LocalCluster (warm-up excluded),
     once with the real runs and once with a trivial run function (what is left is Dask,
@@ -290,6 +294,57 @@ def scaling(args) -> dict:
     return {"inprocess": inproc, "cli": res}
 
 
+# ===================================================================================== cpu
+def cpu_split(args) -> dict:
+    """Per-run CPU time (``time.process_time``) of the sweep's run function in this process, split
+    into the compiled loop (``run_kernel``) and the rest, with the value plan
+    (:mod:`frictionlab.sweep.values`) and on the full ``with_overrides`` path, interleaved in chunks
+    of 25 (kernels loaded first): what a run costs beside the engine, less sensitive to the load
+    than wall time."""
+    import frictionlab.sim.simulate as S
+    from frictionlab.scenarios import loader
+    from frictionlab.sweep import batch
+    from frictionlab.sweep.spec import load_spec
+
+    n = args.inprocess_runs
+    sp = load_spec(spec_dict(args, n + 1))
+    ovs = [dict(zip(sp.keys, r)) for r in sp.inputs()[list(sp.keys)].itertuples(index=False, name=None)]
+    batch.run_one(sp.base, ovs[0])
+    kernel, plan_for, run_kernel = [0.0], batch.plan_for, S.run_kernel
+
+    def timed(*a):
+        c = time.process_time()
+        try:
+            return run_kernel(*a)
+        finally:
+            kernel[0] += time.process_time() - c
+
+    spent = {"value plan": [0.0, 0.0], "full path": [0.0, 0.0]}
+    load0 = os.getloadavg()[0]
+    S.run_kernel = timed
+    try:
+        for i in range(1, n + 1, 25):
+            for name, acc in spent.items():
+                batch.plan_for = plan_for if name == "value plan" else (lambda base, ov: None)
+                loader._COMPILED.clear()
+                kernel[0], c0 = 0.0, time.process_time()
+                for ov in ovs[i:i + 25]:
+                    batch.run_one(sp.base, ov)
+                acc[0] += time.process_time() - c0
+                acc[1] += kernel[0]
+    finally:
+        batch.plan_for, S.run_kernel = plan_for, run_kernel
+    out = {"runs": n, "load": (load0, os.getloadavg()[0])}
+    rows = []
+    for name, (tot, kern) in spent.items():
+        out[name] = {"cpu_ms": 1e3 * tot / n, "kernel_ms": 1e3 * kern / n, "rest_ms": 1e3 * (tot - kern) / n}
+        rows.append([name, f"{1e3 * tot / n:.2f}", f"{1e3 * kern / n:.2f}", f"{1e3 * (tot - kern) / n:.2f}"])
+    print(f"CPU per run of the sweep's run function in one process ({n} runs, interleaved; load "
+          f"{load0:.1f} → {os.getloadavg()[0]:.1f}), ms:")
+    print(_md(["path", "whole run", "compiled loop", "the rest"], rows))
+    return out
+
+
 # =============================================================================== inprocess
 def trivial_run(base, overrides):
     """A run that does nothing: what is left is Dask + batching + Parquet cost."""
@@ -339,7 +394,7 @@ def inprocess(args, workers: int) -> dict:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("--parts", default="accuracy,cli", help="comma-separated: accuracy, cli, inprocess, scaling")
+    p.add_argument("--parts", default="accuracy,cli", help="comma-separated: accuracy, cli, cpu, inprocess, scaling")
     p.add_argument("--scenario", default="paper/lugre-1")
     p.add_argument("--t-end", type=float, default=10.0, help="simulation.t_end, s (default 10)")
     p.add_argument("--rel", type=float, default=0.3, help="relative half-width of the uniform ranges (0.3)")
@@ -359,11 +414,11 @@ def main(argv=None) -> int:
     p.add_argument("--workers", default="1,2", help="comma-separated worker counts (default 1,2)")
     p.add_argument("--batch-size", type=int, default=None, help="inprocess part: runs per task (default automatic)")
     p.add_argument("--overhead-runs", type=int, default=2000, help="inprocess part: trivial-function runs")
-    p.add_argument("--inprocess-runs", type=int, default=300, help="scaling part: runs timed in one process (300)")
+    p.add_argument("--inprocess-runs", type=int, default=300, help="scaling and cpu parts: runs timed in one process (300)")
     p.add_argument("--json", metavar="PATH", help="also write the numbers as JSON")
     args = p.parse_args(argv)
     parts = [x.strip() for x in args.parts.split(",") if x.strip()]
-    bad = [x for x in parts if x not in ("accuracy", "cli", "inprocess", "scaling")]
+    bad = [x for x in parts if x not in ("accuracy", "cli", "cpu", "inprocess", "scaling")]
     if bad:
         p.error(f"unknown part {bad[0]!r}")
     print(f"command: python benchmarks/sweep.py {' '.join(argv if argv is not None else sys.argv[1:])}".rstrip())
@@ -391,6 +446,9 @@ def main(argv=None) -> int:
         print(_md(["workers", "runs", "command wall time", "start-up + summary", "runs/s",
                    f"{TARGET_RUNS:,} runs", f"{TARGET_S:.0f}-s target"], rows))
         out["cli"] = res
+    if "cpu" in parts:
+        print()
+        out["cpu"] = cpu_split(args)
     if "scaling" in parts:
         print()
         out["scaling"] = scaling(args)
