@@ -143,3 +143,31 @@ def test_the_desired_trajectory_is_evaluated_once_per_grid():
     assert not D1.flags.writeable
     D2 = _desired_once(kind, np.array([0.0, 0.4, 1.0, 0.0]), t)
     assert D2 is not D1 and np.array_equal(D2, desired_grid(kind, np.array([0.0, 0.4, 1.0, 0.0]), t))
+
+
+def test_the_probes_move_every_key_off_the_base_and_zero():
+    pts = values._probes(("controller.ki", "plant.m"), (0.0, 1.0))
+    ki = {p["controller.ki"] for p in pts if "controller.ki" in p}
+    m = {p["plant.m"] for p in pts if "plant.m" in p}
+    assert len(ki) >= 3 and len(ki - {0.0}) >= 2 and len(m - {1.0}) >= 2
+
+
+def test_a_value_both_paths_refuse_is_a_consistent_probe(lugre1):
+    # fs = 1.05: its probe at 0.945 breaks fs >= fc (fc = 1) on both paths: the plan stands
+    plan = values.make_plan(lugre1, {"friction.fs": 1.05})
+    assert plan is not None
+    assert values._outcome(lambda: plan.setup_of({"friction.fs": 0.945})) == ("refused",)
+
+
+def test_a_probe_the_full_path_refuses_but_the_plan_accepts_means_no_plan(lugre1, monkeypatch):
+    class Lenient:                        # a plan whose reader of plant.m would let a negative mass through
+        @staticmethod
+        def read(section):
+            section.used.add("m")
+            return section.data["m"]
+    chain = compile_scenario(lugre1).chain
+    monkeypatch.setattr(values, "_MASS", Lenient)
+    monkeypatch.setattr(values, "chain_settings", lambda d, sim, m: {**chain, "m_nominal": m})
+    assert values.make_plan(lugre1, {"plant.m": 1.2}) is not None         # every probe valid: a plan
+    monkeypatch.setattr(values, "_probes", lambda keys, vals: [{"plant.m": 1.2}, {"plant.m": -1.0}])
+    assert values.make_plan(lugre1, {"plant.m": 1.2}) is None

@@ -17,17 +17,18 @@ instead:
   friction parameter X (and ``plant_m``) take the new value;
 - a controller parameter (or, when needed, a changed plant) re-defines the controller alone.
 
-The rest of the base's Setup — trajectory, simulation options, the sampled loop's chain, the
-disturbance, the generated System — is kept.  Whether that is right is not assumed: a plan is
-admitted only after *probes* — the full path and the plan on the same values, each key alone and
-all together at two points — give the same run inputs bit for bit (the initial state, scales,
-divergence bounds, parameter vector and w array the engine receives, the System object, the
-simulation options, the chain, the definitions' structure, information and error filter, the
-budget's estimate).  A key that changes the structure (a model name, a controller type, an
-option, a state count), that is not a parameter, or that enters a quantity the plan would keep
-(a controller's value derived from a varied one other than by the ``plant_X`` copy) gets no plan: every run goes the full
-path.  A sample the plan cannot make (a value out of range, a changed structure) goes the full
-path too, which reports it exactly as it would alone.
+The rest of the base's Setup — trajectory, simulation options, the sampled loop's chain (read
+again when m changes), the disturbance, the generated System — is kept.  Whether that is right is
+not assumed: a plan is admitted only after *probes* — the full path and the plan on the same
+values: each key alone at its sample's value and ±10 % of it, all keys together at two points —
+give the same run inputs bit for bit (the initial state, scales, divergence bounds, parameter
+vector and w array the engine receives, the System object, the simulation options, the chain,
+the definitions' structure, information and error filter, the budget's estimate), or both refuse
+the value.  A key that changes the structure (a model name, a controller type, an option, a state
+count) or that is not a parameter value gets no plan, nor does one whose probes differ (a
+quantity the plan would keep that the key enters): every run goes the full path.  A sample the
+plan cannot make (a value out of range, a changed structure) goes the full path too, which
+reports it exactly as it would alone.
 """
 from __future__ import annotations
 
@@ -130,9 +131,24 @@ def run_inputs(setup: Setup) -> tuple:
 
 
 def _probes(keys: tuple, values: tuple) -> list[dict]:
-    """Each key alone at its value, all keys at their values, all keys nudged by :data:`_NUDGE`."""
-    alone = [{k: v} for k, v in zip(keys, values)]
-    return alone + [dict(zip(keys, values)), {k: float(v) * (1.0 + _NUDGE) for k, v in zip(keys, values)}]
+    """The probe points: each key alone at its value and ±10 % of it (±0.1 about a zero), all keys
+    at their values, all keys nudged by :data:`_NUDGE` — never only the base's own values."""
+    points = []
+    for k, v in zip(keys, values):
+        f = float(v)
+        off = 0.1 if f == 0.0 else 0.0
+        points += [{k: v}, {k: 1.1 * f + off}, {k: 0.9 * f - off}]
+    nudged = {k: float(v) * (1.0 + _NUDGE) + (_NUDGE if float(v) == 0.0 else 0.0) for k, v in zip(keys, values)}
+    return points + [dict(zip(keys, values)), nudged]
+
+
+def _outcome(make) -> tuple:
+    """:func:`run_inputs` of the Setup ``make()`` gives, or ``("refused",)`` when it raises (a value
+    out of range: the full path and the plan must both refuse it)."""
+    try:
+        return run_inputs(make())
+    except Exception:  # noqa: BLE001 - a refused value is a probe's outcome too
+        return ("refused",)
 
 
 def make_plan(base: Scenario, overrides: dict) -> ValuePlan | None:
@@ -162,18 +178,17 @@ def make_plan(base: Scenario, overrides: dict) -> ValuePlan | None:
             ct_keys.append(name)
         else:
             return None                             # not a parameter value: the full path
-    probes = _probes(keys, tuple(overrides.values()))
     try:
-        full = [run_inputs(compile_scenario(base.with_overrides(p))) for p in probes]
-    except Exception:  # noqa: BLE001 - a probe point the full path refuses: no plan
+        probes = _probes(keys, tuple(overrides.values()))
+    except (TypeError, ValueError):             # a value that is no number: the full path says so
+        return None
+    full = [_outcome(lambda p=p: compile_scenario(base.with_overrides(p))) for p in probes]
+    if all(f == ("refused",) for f in full):
         return None
     for rebuild in ((False, True) if not ct_keys else (True,)):
         plan = ValuePlan(base, keys, s, tuple(fr_keys), tuple(ct_keys), rebuild)
-        try:
-            if all(run_inputs(plan.setup_of(p)) == f for p, f in zip(probes, full)):
-                return plan
-        except Exception:  # noqa: BLE001 - this way of making the samples fails: try the next
-            continue
+        if all(_outcome(lambda p=p: plan.setup_of(p)) == f for p, f in zip(probes, full)):
+            return plan
     return None
 
 
