@@ -269,8 +269,8 @@ _DESIRED: dict = {}
 def _desired_once(kind, tp, t) -> np.ndarray:
     """:func:`~frictionlab.trajectories.desired_grid` of ``(kind, tp, t)``, kept for the next run
     on the same trajectory and grid (every run of a sweep that varies no trajectory key): the
-    same array, bit for bit, without evaluating the trajectory at every output point again
-    (0.4 ms of a 10-s paper/lugre-1 run).  Read-only: its users only subtract it."""
+    same array, bit for bit, without evaluating the trajectory at every output point again.
+    Read-only: its users only subtract it."""
     key = (int(kind), np.asarray(tp, dtype=np.float64).tobytes(), t.tobytes())
     D = _DESIRED.get(key)
     if D is None:

@@ -55,7 +55,7 @@ def rows_frame(rows: list[dict], keys: tuple) -> pd.DataFrame:
     Built column by column (the driver does this for every finished batch, on the cores the
     workers run on): ``run`` int64, ``message`` str, the inputs, ``status`` and ``run_time_s`` as
     pandas infers them, every other column float64 — the frame ``pd.DataFrame(rows)`` gives
-    after those conversions, at a quarter of its cost."""
+    after those conversions, without inferring and converting every column of it."""
     front = list(_front(keys))
     rest = [c for c in dict.fromkeys(c for r in rows for c in r) if c not in front]
     inferred = {*keys, "status", "run_time_s"}
@@ -167,8 +167,8 @@ def _quiet_distributed(warnings_too: bool = True):
 _WORKER_ENV = {"DASK_LOGGING__DISTRIBUTED": "critical", "DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED": "False"}
 #: the local cluster's periodic housekeeping, slowed: the event-loop health tick (20 ms), the
 #: system monitor (500 ms) and the nannies' memory monitor (100 ms) ran in every process of the
-#: cluster — the scheduler's among them in the driver — on the cores the runs need (the driver's
-#: scheduler and comm threads: 53 → 26 ms of CPU per second of a 2-worker sweep, load ~4)
+#: cluster — the scheduler's and the nannies' among them in the driver — on the cores the runs
+#: need (docs/benchmarks.md)
 HOUSEKEEPING = {"distributed.admin.tick.interval": "1s", "distributed.admin.system-monitor.interval": "5s",
                 "distributed.worker.memory.monitor-interval": "1s"}
 _WORKER_ENV.update({"DASK_" + k.upper().replace(".", "__").replace("-", "_"): v for k, v in HOUSEKEEPING.items()})

@@ -2,8 +2,8 @@
 
 A run of a sweep applies its varied values to the base scenario.  The full path,
 ``base.with_overrides(values)``, deep-copies the scenario, validates every section again and
-re-defines the friction model and the controller (sympy) — about 1.5 ms of a 12-ms
-``paper/lugre-1`` run, for a structure that does not change.  When every varied key is a
+re-defines the friction model and the controller (sympy), for a structure that does not change
+(what that costs per run: docs/benchmarks.md).  When every varied key is a
 parameter value — ``plant.m``, a scalar parameter of the friction model, a configurable scalar
 parameter of the controller — a :class:`ValuePlan` makes each sample's ``Setup`` from the base's
 instead:
