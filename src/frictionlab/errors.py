@@ -100,9 +100,9 @@ class RunawayError(SolverError):
     """A run stopped while stepping because its steps, projected to the horizon at the pace of its
     last steps, exceed the run's allowance (the step budget, or the steps of the refusal time):
     it would run for hours or end in an exhausted step budget after minutes.  ``force=True``
-    (``--force``) lifts the projection.
+    (``--force``) lifts the projection.  Besides :class:`SolverError`'s attributes it has:
 
-    Attributes (besides :class:`SolverError`'s)
+    Attributes
     ----------
     projected_steps : float
         Steps projected to the horizon.
