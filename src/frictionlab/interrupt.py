@@ -163,3 +163,27 @@ def compiled_section():
         yield
     finally:
         sigaction(signal.SIGINT, ctypes.byref(old), None)
+
+
+def stop_workers(ex) -> None:
+    """Stop the :class:`concurrent.futures.ProcessPoolExecutor` ``ex`` now (on Ctrl-C or an
+    error in the caller): terminate its processes and cancel what is queued, without waiting.
+
+    A terminated worker may die half way through writing a result or while a task is still
+    being fed to it; the pool's manager thread then waits for ever on the rest of that message
+    (or its feeder thread on a full pipe), and the interpreter joins that thread at exit: the CLI
+    printed its one line and hung (``reproduce --sample-rate --jobs 2`` under Ctrl-C, seen in the
+    suite on 2026-12-22 and 2026-12-25).  So this process's writing end of the results pipe is
+    closed (the pending read then ends with EOF and the manager winds the pool up as broken) and
+    the task queue's feeder is not joined (the remedy of CPython's gh-94777, which CPython applies
+    only when it finds a worker dead itself)."""
+    for p in list((getattr(ex, "_processes", None) or {}).values()):
+        p.terminate()
+    calls = getattr(ex, "_call_queue", None)
+    if calls is not None:
+        calls.cancel_join_thread()
+    results = getattr(ex, "_result_queue", None)
+    writer = getattr(results, "_writer", None)
+    if writer is not None:
+        writer.close()
+    ex.shutdown(wait=False, cancel_futures=True)

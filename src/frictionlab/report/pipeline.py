@@ -38,6 +38,7 @@ from ..study.sample_rate import run_study
 from ..study import emps as emps_mod
 from ..errors import ConfigError
 from ..errors import SolverError
+from ..interrupt import stop_workers
 from ..outpath import check_output
 from ..scenarios.loader import compile_scenario
 from ..sim import budget
@@ -519,9 +520,7 @@ def _simulate_all(names, t_end, overrides, jobs, pg, task, force=False) -> dict:
                 r = Run(name, "error", message=f"worker failed: {type(exc).__name__}: {exc}")
             done(name, r)
     except BaseException:
-        for p in list(getattr(ex, "_processes", {}).values()):
-            p.terminate()
-        ex.shutdown(wait=False, cancel_futures=True)
+        stop_workers(ex)
         raise
     ex.shutdown(wait=True)
     return {name: runs[name] for name in names}

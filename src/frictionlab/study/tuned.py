@@ -29,6 +29,7 @@ from multiprocessing import get_context
 from pathlib import Path
 
 from ..errors import ConfigError, DivergenceError, FrictionlabError, SolverError
+from ..interrupt import stop_workers
 from ..scenarios.loader import Scenario, builtin_names, scenario
 from ..sim.simulate import simulate
 from ..tune import knobs_of, tune
@@ -149,9 +150,7 @@ def pool_map(fn, tasks, jobs: int):
                 yield pending.pop(f), f.result()
             submit()
     except BaseException:
-        for p in list((getattr(ex, "_processes", None) or {}).values()):
-            p.terminate()
-        ex.shutdown(wait=False, cancel_futures=True)
+        stop_workers(ex)
         raise
     ex.shutdown(wait=True)
 

@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ConfigError, DivergenceError, FrictionlabError, SolverError
+from ..interrupt import stop_workers
 from ..scenarios.loader import Scenario, compile_scenario, scenario as load_scenario
 from ..sim.simulate import simulate
 from ..sweep.runner import METRIC_COLUMNS
@@ -316,9 +317,12 @@ def _run_trials(study, sc, knobs, plants, objective, trials, jobs, fail_score, p
             left -= len(batch)
             if progress:
                 progress(trials - left, trials, study.best_value)
-    finally:
+    except BaseException:
         if pool:
-            pool.shutdown(cancel_futures=True)
+            stop_workers(pool)
+        raise
+    if pool:
+        pool.shutdown()
 
 
 def _finish(study, sc, knobs, plants, objective, ref, out) -> Tuned:
