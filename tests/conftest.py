@@ -2,6 +2,7 @@
 import pytest
 
 from frictionlab.cli import main
+from frictionlab.sim import warm
 
 
 def cli_error(capsys, argv, *needles, code=2):
@@ -22,3 +23,13 @@ def cli_error(capsys, argv, *needles, code=2):
 @pytest.fixture
 def err(capsys):
     return lambda argv, *needles, **kw: cli_error(capsys, argv, *needles, **kw)
+
+
+@pytest.fixture(autouse=True)
+def _own_warm_records(tmp_path_factory, monkeypatch):
+    """Each test keeps the scenario records of frictionlab.sim.warm in a folder of its own, with
+    the per-process cap reset: a test runs a scenario on the stored path only when it ran that
+    very scenario itself before (whatever ran earlier in the process)."""
+    folder = tmp_path_factory.mktemp("setups")
+    monkeypatch.setattr(warm, "_folder", lambda: folder)
+    monkeypatch.setattr(warm, "_REMEMBERED", [])

@@ -28,7 +28,7 @@ _LAZY = {
     "Scenario": "frictionlab.scenarios.loader",
     "builtin_names": "frictionlab.scenarios.loader",
     "scenario": "frictionlab.scenarios.loader",
-    "simulate": "frictionlab.sim.simulate",
+    "simulate": "frictionlab.sim.api",
 }
 #: public names that are callable packages (:mod:`frictionlab._callable`): ``fl.identify(...)`` calls
 #: :func:`frictionlab.identify.api.identify`, ``fl.sweep(...)`` :func:`frictionlab.sweep.api.sweep`

@@ -15,7 +15,7 @@ import frictionlab as fl
 from frictionlab.export import generate_c
 from frictionlab.scenarios.loader import compile_scenario
 from frictionlab.sim.simulate import evaluate_controller
-from frictionlab.system.assemble import setup_system
+from frictionlab.system.assemble import kernel_functions, setup_system
 from frictionlab.system.slots import NW
 from frictionlab.system.expressions import sample_level_nodes
 
@@ -32,7 +32,7 @@ def test_outermost_transcendental_nodes_of_the_sample_inputs_only():
 
 
 def _kernel_exps(sysm, name):
-    return sysm.names[name].python().count("math.exp(")
+    return kernel_functions(sysm)[name].python().count("math.exp(")
 
 
 def test_nn_lip_basis_is_evaluated_once_per_sample():
@@ -49,7 +49,7 @@ def test_nn_lip_basis_is_evaluated_once_per_sample():
     assert _kernel_exps(sysm, "ctrl_pre") == n_axis
     for k in ("ctrl_law", "ctrl_deriv", "ctrl_diag", "ctrl_law_sv"):
         assert _kernel_exps(sysm, k) == 0, k
-        assert "_desired(" not in sysm.names[k].python(), k
+        assert "_desired(" not in kernel_functions(sysm)[k].python(), k
     # the generated C: 20 exp calls in all (there were 200 before issue 11: the law's and the
     # derivatives', then 100), fl_pre first in fl_step
     src = generate_c(st).source
@@ -96,7 +96,7 @@ def test_sqrt_only_design_keeps_its_kernels():
     st = compile_scenario(fl.scenario("paper/lip-4", **{"simulation.loop": "sampled"}))
     sysm = setup_system(st)
     assert sysm.n_pre == 3          # the trajectory only
-    assert "math.sqrt(" in sysm.names["ctrl_law"].python()
+    assert "math.sqrt(" in kernel_functions(sysm)["ctrl_law"].python()
 
 
 def test_law_through_ctrl_pre_equals_the_definition_evaluated_by_sympy():

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 import frictionlab as fl
-from frictionlab.symbolic import native
+from frictionlab.sim import simulate as full
+from frictionlab.symbolic import native, nativelib
 from frictionlab.system import assemble
 
 EMPS_DIR = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "emps"
@@ -54,7 +55,7 @@ def test_native_kernels_run_bit_for_bit_like_numba(name, over, monkeypatch):
 def _fresh(tmp_path, monkeypatch):
     monkeypatch.setenv("FRICTIONLAB_CACHE", str(tmp_path / "cache"))
     monkeypatch.setattr(assemble, "_SYSTEMS", {})
-    monkeypatch.setattr(native, "_LIBS", {})
+    monkeypatch.setattr(nativelib, "_LIBS", {})
 
 
 def test_without_a_compiler_the_numba_kernels_run(tmp_path, monkeypatch):
@@ -90,9 +91,12 @@ def test_a_deleted_library_is_replaced_by_numba_not_an_error(tmp_path, monkeypat
     assert len(libs) == 1
     libs[0].unlink()
     monkeypatch.setattr(assemble, "_SYSTEMS", {})             # a new process: the stored record names it
-    monkeypatch.setattr(native, "_LIBS", {})
-    r = fl.simulate("baseline/pd", t_end=0.3)
-    assert next(iter(assemble._SYSTEMS.values())).native is not None
+    monkeypatch.setattr(nativelib, "_LIBS", {})
+    r = fl.simulate("baseline/pd", t_end=0.3)                  # the warm path (frictionlab.sim.warm)
+    assert assemble._SYSTEMS == {} and nativelib._LIBS == {}   # no library loaded: numba's kernels ran
+    assert np.array_equal(r["x"], ref)
+    r = full.simulate("baseline/pd", t_end=0.3)                # the full path reads the same record
+    assert next(iter(assemble._SYSTEMS.values())).native is not None and nativelib._LIBS == {}
     assert np.array_equal(r["x"], ref)
 
 

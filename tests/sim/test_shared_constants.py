@@ -15,7 +15,7 @@ from frictionlab.system.expressions import shared_constants
 
 
 def _kernel_source(sysm, name):
-    src = Path(sysm.module.__file__).read_text()
+    src = Path(sysm.generated().__file__).read_text()
     i = src.index(f"def {name}(")
     return src[i:src.index("\ndef ", i + 1)]
 

@@ -50,7 +50,7 @@ def test_a_stored_loop_runs_bit_for_bit_like_a_built_one(store, tmp_path):
     assert sysm.functions is None                   # it came from the store, not from a build
     for ch in ("x", "v", "u"):
         assert np.array_equal(built[ch], loaded[ch]), ch
-    assert set(sysm.names) == set(sysm.kernel_names)   # the C exporter's functions, regenerated on demand
+    assert set(assemble.kernel_functions(sysm)) == set(sysm.kernel_names)   # the C exporter's functions, regenerated on demand
 
 
 def test_an_edited_plugin_law_is_built_again_not_served_stale(store, tmp_path):

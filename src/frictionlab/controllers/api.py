@@ -33,6 +33,7 @@ from ..config import Section
 from ..errors import ConfigError
 from ..plugins import user_code
 from ..symbolic.builder import Builder, Definition, PlantInfo
+from .channels import DerivedChannels
 
 
 def tracking_errors(x, v, xd, vd, ad, lam):
@@ -76,11 +77,24 @@ class Controller:
         Chapter equation numbers of the law.
     description : str
         One line.
+    derived : str or None
+        The built-in channels it derives after a run, by name in
+        :data:`frictionlab.controllers.channels.DERIVED` (a plugin overrides :meth:`channels`).
     """
 
     type: str = ""
     equations: str = ""
     description: str = ""
+    derived: str | None = None
+
+    def stored_channels(self):
+        """What stands in for this controller's :meth:`channels` in a stored scenario
+        (:mod:`frictionlab.sim.warm`): None when it derives none, the built-in
+        :class:`~frictionlab.controllers.channels.DerivedChannels` it names, or False when a
+        subclass computes them in its own method (such a scenario is not stored)."""
+        if type(self).channels is not Controller.channels:
+            return False
+        return DerivedChannels(self.derived) if self.derived else None
 
     def define(self, b: ControllerBuilder) -> None:
         """Declare the law through ``b`` (a subclass writes it; the base class has none)."""
@@ -88,8 +102,9 @@ class Controller:
                           f"define(self, b) (see help(frictionlab.Controller))")
 
     def channels(self, ch: dict, d: Definition) -> dict:
-        """Extra result channels computed from the recorded ones (e.g. ‖W‖); default none."""
-        return {}
+        """Extra result channels computed from the recorded ones (e.g. ‖W‖); default: the
+        built-in function :attr:`derived` names (:mod:`frictionlab.controllers.channels`), or none."""
+        return DerivedChannels(self.derived).channels(ch, d) if self.derived else {}
 
     def build(self, section: Section | dict | None = None, plant: PlantInfo | None = None,
               prefix: str = "ct_") -> Definition:

@@ -27,6 +27,7 @@ class EMPSCascade(Controller):
     type = "emps-cascade"
     equations = "EMPS P/P cascade (Janot, Gautier & Brunot 2019); = PD on r (3.4) with λ = kp, k1 = gtau kv, no ẋ_d"
     description = "the EMPS drive's position/velocity cascade, force = gtau x controller output"
+    derived = "emps_vir"
 
     def define(self, b):
         kp = b.param("kp", EMPS_KP, "1/s", positive=True, doc="position-loop gain: velocity demand per metre of error")
@@ -34,6 +35,3 @@ class EMPSCascade(Controller):
         gtau = b.param("gtau", EMPS_GTAU, "N/V", positive=True, doc="drive gain: motor force per volt")
         b.output(gtau * kv * (kp * (b.xd - b.x) - b.v))
 
-    def channels(self, ch, d):
-        g = d.values_by_name()["gtau"]
-        return {"vir": (ch["u_cmd"] if "u_cmd" in ch else ch["u"]) / g}

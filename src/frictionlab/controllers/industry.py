@@ -38,6 +38,7 @@ class DOB(Controller):
     type = "dob"
     equations = "Ohnishi DOB; (3.4)-(3.5)"
     description = "disturbance observer with a first-order Q filter, PD + inertia feed-forward"
+    derived = "dob"
 
     def define(self, b):
         lam = b.param("lambda", 5.0, "1/s", positive=True, tune=(0.5, 100.0), doc="error filter λ (3.4)")
@@ -53,13 +54,6 @@ class DOB(Controller):
         b.derivative(a, wq * (b.u - a))
         b.derivative(bq, wq * (b.v - bq))
 
-    def channels(self, ch, d):
-        v = d.values_by_name()
-        import math
-
-        if "q_u" in ch:
-            return {"d_hat": ch["q_u"] - v["m_n"] * 2 * math.pi * v["q_hz"] * (ch["v"] - ch["q_v"])}
-        return {}
 
 
 class FrictionFeedforward(Controller):

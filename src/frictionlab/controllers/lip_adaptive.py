@@ -26,11 +26,6 @@ from ._common import rbf_centres, robust_options, switching
 from .api import Controller
 
 
-def _norm_W(ch):
-    ws = [v for k, v in ch.items() if k.startswith("W_") and k[2:].isdigit()]
-    return {"W_norm": np.sqrt(np.sum(np.square(ws), axis=0))} if ws else {}
-
-
 class LIPAdaptive(Controller):
     type = "lip"
     equations = "(3.8), (3.10), (3.19), (4.2)"
@@ -87,8 +82,6 @@ class LIPAdaptive(Controller):
         for s, p in zip(S, P):
             b.derivative(p, -gamma * s * r - sig * p)              # (3.10)/(3.19), P̂
 
-    def channels(self, ch, d):
-        return _norm_W(ch) if self.nn else {}
 
 
 def _state_first(b, name, unit, doc):
@@ -103,3 +96,4 @@ class NNLIPAdaptive(LIPAdaptive):
     equations = "(3.8), (3.10), (4.3)"
     description = "NN (RBF) LIP adaptive control"
     nn = True
+    derived = "norm_w"

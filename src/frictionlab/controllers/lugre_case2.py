@@ -22,13 +22,13 @@ from ..models.rbf import CHAPTER_CENTERS, basis_exprs
 from ..symbolic import functions as f
 from ._common import known, rbf_centres, robust_options, switching
 from .api import Controller
-from .lip_adaptive import _norm_W
 
 
 class LuGreCase2(Controller):
     type = "lugre-2"
     equations = "(3.40)-(3.48), (4.5)-(4.6)"
     description = "LuGre case 2: known m, sigma0-2, NN for alpha(x, v); dual observer"
+    derived = "lugre_case2"
 
     def define(self, b):
         lam = b.param("lambda", 5.0, "1/s", positive=True, tune=(0.5, 100.0), doc="error filter λ (3.4)")
@@ -71,9 +71,3 @@ class LuGreCase2(Controller):
         sv1, sv0, sv2, am = vals["plant_sigma1"], vals["plant_sigma0"], vals["plant_sigma2"], vals["alpha_m"]
         b.info.update(rho=sv1 ** 3 * am / sv0 if variant == "derived" else sv1 ** 2 * sv2 * am / sv0)
 
-    def channels(self, ch, d):
-        out = _norm_W(ch)
-        vals = d.values_by_name()
-        if "z" in ch:
-            out["delta"] = ch["z"] + (vals["plant_m"] / vals["plant_sigma1"]) * ch["r"]
-        return out

@@ -17,13 +17,13 @@ from ..models.rbf import CHAPTER_CENTERS, basis_exprs
 from ..symbolic import functions as f
 from ._common import rbf_centres, robust_options, switching
 from .api import Controller
-from .lip_adaptive import _norm_W
 
 
 class LuGreCase3(Controller):
     type = "lugre-3"
     equations = "(3.58)-(3.63), (4.7)"
     description = "LuGre case 3: all unknown; NN bound of the dynamic friction"
+    derived = "norm_w"
 
     def define(self, b):
         lam = b.param("lambda", 5.0, "1/s", positive=True, tune=(0.5, 100.0), doc="error filter λ (3.4)")
@@ -53,5 +53,3 @@ class LuGreCase3(Controller):
         for w, s in zip(W, S):
             b.derivative(w, gamma * s * ar)                          # (3.63)
 
-    def channels(self, ch, d):
-        return _norm_W(ch)

@@ -46,6 +46,7 @@ from ..errors import ConfigError
 from ..symbolic.codegen import Function
 from .pyc import c_double, translate
 from ..sim.sampled import DISCRETIZATION
+from ..system.assemble import get_system, kernel_functions
 from ..system.slots import NW
 from ..system.slots import W_MNOM
 from ..system.slots import W_SV_GZ
@@ -285,8 +286,6 @@ def generate_c(setup, system=None, reference: str = "input", real: str = "double
                           f"{setup.sim['loop']!r}); the C export is the digital controller: "
                           f"--set simulation.loop=sampled (and simulation.Ts)")
     if system is None:
-        from ..system.assemble import get_system
-
         system = get_system(setup.friction, setup.controller)
     ct = setup.controller
     disc = setup.chain["discretization"]
@@ -362,7 +361,7 @@ def _kernels(setup, system, p_where: dict, w_where: dict, nw: int, sv: bool, ref
             want.append(("ctrl_diag", "fl_diag"))
     kernels, used_all, p_used = [], set(), set()
     for kname, cname in want:
-        f = system.names.get(kname)
+        f = kernel_functions(system).get(kname)
         if f is None:
             raise ExportError(f"internal: the system of {setup.name!r} has no kernel {kname!r}")
         if kname == "ctrl_pre":   # its targets w[NW + k] are the state's s->pre[k]

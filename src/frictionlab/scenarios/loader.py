@@ -5,13 +5,10 @@ wrong type or an out-of-range value is a :class:`ConfigError` naming the dotted 
 """
 from __future__ import annotations
 
-import copy
 import math
-import tomllib
 import warnings
 from collections import OrderedDict
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
@@ -19,8 +16,10 @@ import numpy as np
 from ..errors import ConfigError
 from ..trajectories import from_section as traj_from_section, span as traj_span
 from ..sim.budget import check_structure
-from ..config import Section, guarded, plain, read_toml, short
+from ..config import Section, guarded, read_toml, short
 from . import schema
+from .setup import Setup
+from .source import DATA_FOLDERS, SECTIONS, builtin_names, data_scenario_names, locate, override  # noqa: F401 - the loader's names
 from .. import config
 from ..errors import ParameterError
 from ..models.api import FrictionModel
@@ -28,38 +27,10 @@ from ..models.registry import get_spec
 from ..plugins import instantiate, load_object
 from ..sim.sampled import DISCRETIZATION
 from ..sim.sampled import VELOCITY
+from ..controllers.api import Controller
 from ..controllers.registry import resolve as resolve_controller
 from ..symbolic.builder import Definition, PlantInfo
 from ..disturbances import from_section
-
-SECTIONS = ("meta", "plant", "friction", "trajectory", "initial", "controller", "simulation", "sensor", "actuator",
-            "disturbance")
-
-
-def _builtin_root():
-    return resources.files("frictionlab.scenarios")
-
-
-#: built-in folders whose scenarios need measured data from outside the package (the EMPS files,
-#: :mod:`frictionlab.study.emps`): loadable by name, listed by :func:`data_scenario_names`, not by
-#: :func:`builtin_names` (which lists the self-contained ones that run anywhere)
-DATA_FOLDERS = ("emps",)
-
-
-def _all_builtin() -> list[str]:
-    root = Path(str(_builtin_root()))
-    return sorted(str(p.relative_to(root).with_suffix("").as_posix()) for p in root.rglob("*.toml"))
-
-
-def builtin_names() -> list[str]:
-    """Names of the self-contained built-in scenarios, e.g. ``paper/lugre-1``."""
-    return [n for n in _all_builtin() if n.split("/", 1)[0] not in DATA_FOLDERS]
-
-
-def data_scenario_names() -> list[str]:
-    """Names of the built-in scenarios that read measured data (``emps/…``; see DATA_FOLDERS)."""
-    return [n for n in _all_builtin() if n.split("/", 1)[0] in DATA_FOLDERS]
-
 
 #: ``with_overrides()`` without overrides (an explicit None is a ConfigError)
 _NO_OVERRIDES = object()
@@ -95,30 +66,13 @@ class Scenario:
         if not isinstance(self.data, dict):
             raise ConfigError(f"scenario {short(self.name)}: its data must be a dict of sections, got "
                               f"{type(self.data).__name__}")
-        d = copy.deepcopy(self.data)
         if overrides is _NO_OVERRIDES:
             overrides = {}
         if not isinstance(overrides, dict):
             got = "None" if overrides is None else f"a {type(overrides).__name__}"
             raise ConfigError(f"overrides must be a dict of dotted keys such as {{'controller.k1': 80.0}}, got {got} "
                               "(with_overrides() with no argument gives an unchanged copy)")
-        ov = {**overrides, **kw}
-        for key in ov:
-            parts = key.split(".") if isinstance(key, str) else []
-            if len(parts) != 2 or not all(parts):
-                raise ConfigError(f"override key must be section.key, got {short(key)}")
-            ov[key] = plain(ov[key], key)  # numpy scalars → float; None, objects → ConfigError
-            if parts[0] not in SECTIONS:
-                raise ConfigError(f"unknown section {parts[0]!r} in override {key!r} (sections: {', '.join(SECTIONS)})")
-        # a new friction model or controller type starts its section afresh: the base
-        # scenario's keys belonged to the old one (later overrides set the new one's values)
-        for sec, k in (("friction", "model"), ("friction", "from"), ("controller", "type"), ("trajectory", "kind")):
-            key = f"{sec}.{k}"
-            if key in ov and ov[key] != d.get(sec, {}).get(k):
-                d[sec] = {}
-        for key, value in ov.items():
-            sec, k = key.split(".")
-            d.setdefault(sec, {})[k] = value
+        d = override(self.data, {**overrides, **kw})
         out = Scenario(self.name, d, self.root)
         compile_scenario(out, controller=controller)  # validate now, where the bad value enters
         return out
@@ -163,68 +117,10 @@ def scenario(name_or_path, **overrides) -> Scenario:
         return name_or_path.with_overrides(overrides) if overrides else name_or_path
     if not isinstance(name_or_path, (str, Path)):
         raise ConfigError(f"a scenario is a built-in name, a TOML path or a Scenario, got type {type(name_or_path).__name__}")
-    s = str(name_or_path)
-    p = Path(s)
-    root = None
-    try:
-        p.is_dir(), _builtin_root().joinpath(*f"{s}.toml".split("/")).is_file()
-    except OSError as exc:           # ENAMETOOLONG and kin: Path.is_file only swallows "not found"
-        raise ConfigError(f"scenario {short(s)} ({len(s)} characters): not a usable name or path "
-                          f"({exc.strerror or exc})") from None
-    if p.is_dir():
-        raise ConfigError(f"scenario path {s} is a folder, not a TOML file")
-    if s.endswith(".toml") or p.is_file():
-        data, name, root = load_toml(p), p.stem, p.resolve().parent
-    else:
-        res = _builtin_root().joinpath(*f"{s}.toml".split("/"))
-        if not s or not res.is_file():
-            import difflib
-
-            close = difflib.get_close_matches(s, builtin_names(), n=3)
-            raise ConfigError(f"unknown scenario {short(s)}" + (f" (did you mean {', '.join(close)}?)" if close else "")
-                              + "; `frictionlab scenarios` lists the built-ins, or give a .toml path")
-        data, name = tomllib.loads(res.read_text(encoding="utf-8")), s
-    for sec in data:
-        if sec not in SECTIONS:
-            raise ConfigError(f"unknown section [{sec}] in scenario {name!r} (sections: {', '.join(SECTIONS)})")
+    data, name, root = locate(name_or_path)
     sc = Scenario(name, data, root)
     compile_scenario(sc)
     return sc.with_overrides(overrides) if overrides else sc
-
-
-# --------------------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class Setup:
-    """Everything the engine needs, validated.
-
-    Attributes
-    ----------
-    friction : Definition
-        The plant friction model's definition (values by name: ``friction.values_by_name()``).
-    controller : Definition
-        The controller's definition.
-    controller_obj : Controller
-        The controller object (for its extra result channels).
-    y0_plant : ndarray
-        [x, ẋ, friction states…] at t = 0.
-    chain : dict
-        The sampled loop's sensor, actuator and controller-discretization settings
-        (:mod:`frictionlab.sim.sampled`); ideal in the continuous loop.
-    dist : tuple
-        (kind code, parameters) of the disturbance force (:mod:`frictionlab.disturbances`).
-    """
-
-    name: str
-    m: float
-    friction: object
-    traj_kind: int
-    traj_params: np.ndarray
-    y0_plant: np.ndarray
-    controller: object
-    controller_obj: object
-    sim: dict
-    chain: dict = field(default_factory=dict)
-    dist: tuple = (0, np.zeros(1))
 
 
 class PartialModelWarning(UserWarning):
@@ -480,7 +376,7 @@ def _compile(sc: Scenario, controller) -> Setup:
     dist = from_section(ds, sim["t_end"])
     ds.done()
     return Setup(sc.name, m, friction, traj_code, tp, np.array(y0, dtype=np.float64), cdef, cobj, sim,
-                 chain, dist)
+                 chain, dist, type(cobj).channels is not Controller.channels or bool(cobj.derived))
 
 
 def friction_definition(d: dict, root) -> Definition:

@@ -31,8 +31,6 @@ import math
 import os
 from dataclasses import dataclass
 
-import sympy as sp
-
 from ..errors import ConfigError, SolverError
 from ..trajectories import KINDS
 
@@ -314,8 +312,8 @@ def build_estimate(*definitions) -> BuildEstimate:
     cols = {st.symbol for d in defs for st in d.states}
     for d in defs:
         cols |= {s for nm, s in d.inputs.symbols().items() if nm in ("x", "v")}
-    rows = [sp.sympify(e) for d in defs for e in (*d.derivs, d.output)]
-    entries = sum(len(e.free_symbols & cols) for e in rows)
+    rows = [e for d in defs for e in (*d.derivs, d.output)]      # sympy expressions, or plain numbers
+    entries = sum(len(getattr(e, "free_symbols", frozenset()) & cols) for e in rows)
     n = 2 + sum(len(d.states) for d in defs)
     return BuildEstimate(n, entries, SECONDS_PER_JACOBIAN_ENTRY * entries)
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
+from . import warm
 from .budget import forcing
 from ..cli import parse_set
 from .plotting import FORMATS, save_plot
@@ -51,11 +52,14 @@ def _run_forced(args):
     ov = parse_set(args.set)
     if args.solver:
         ov["simulation.solver"] = args.solver
-    sc = fl.scenario(args.scenario)
-    if ov:
-        sc = sc.with_overrides(ov)
-    res = fl.simulate(sc, force=args.force, announce=_announce)
-    stem = sc.name.replace("/", "_")
+    res = warm.simulate(args.scenario, ov, force=args.force, announce=_announce)   # validated and run before
+    if res is None:
+        sc = fl.scenario(args.scenario)
+        if ov:
+            sc = sc.with_overrides(ov)
+        res = fl.simulate(sc, force=args.force, announce=_announce)
+    name = res.info["scenario"]
+    stem = name.replace("/", "_")
     written = []
     if args.out:
         out = Path(args.out)
@@ -70,10 +74,10 @@ def _run_forced(args):
     for note in res.info.get("notes", []):
         print(f"frictionlab: note: {note}", file=sys.stderr)
     if args.json:
-        print(json.dumps({"scenario": sc.name, **res.metrics, "info": res.info}, default=float))
+        print(json.dumps({"scenario": name, **res.metrics, "info": res.info}, default=float))
     else:
         m = res.metrics
-        print(f"{sc.name}: rms_e = {m['rms_e']:.4g} m, rms_e_final = {m['rms_e_final']:.4g} m, "
+        print(f"{name}: rms_e = {m['rms_e']:.4g} m, rms_e_final = {m['rms_e_final']:.4g} m, "
               f"max|e|_final = {m['max_abs_e_final']:.4g} m, e_ss = {m['e_ss']:.4g} m, "
               f"settling time {m['settling_time_s']:.4g} s, rms_u = {m['rms_u']:.4g} N, "
               f"{m['steps']} steps in {m['wall_time_s']:.3g} s")

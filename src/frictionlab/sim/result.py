@@ -12,7 +12,6 @@ from pathlib import Path
 
 import numpy as np
 
-from ..controllers.api import Controller
 from ..errors import ConfigError, DataError, DivergenceError, short
 from ..outpath import check_output
 from ..trajectories import desired_grid
@@ -288,7 +287,7 @@ def run_metrics(setup, t, Y, U, FF, tv_u=None, extra=None) -> tuple[dict, str, s
     derives channels of its own, goes through :func:`make_result` (which raises the same
     DivergenceError naming the channel)."""
     arrays = (Y, U, FF, *((extra or {}).values()))
-    own = type(setup.controller_obj).channels is not Controller.channels
+    own = setup.own_channels
     D = None if own else _desired_once(setup.traj_kind, setup.traj_params, np.asarray(t, dtype=np.float64))
     lam = error_filter(setup.controller)
     e = None if D is None else Y[:, 0] - D[:, 0]
@@ -317,7 +316,8 @@ def make_result(setup, t, Y, U, FF, tv_u=None, extra=None) -> Result:
     ch.update(u=U.copy(), F=FF.copy())
     if extra is not None:
         ch.update({k: np.asarray(v).copy() for k, v in extra.items()})
-    ch.update(setup.controller_obj.channels(ch, setup.controller))
+    if setup.own_channels:
+        ch.update(setup.controller_obj.channels(ch, setup.controller))
     for k, a in ch.items():
         if not np.all(np.isfinite(a)):
             bad = int(np.argmax(~np.isfinite(a)))

@@ -17,7 +17,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..system.assemble import System
+from ..system.compiled import System
 from ..system.initial import initial_arrays, initial_mode
 from ..system.slots import O_F, O_U, W_MNOM
 from .budget import step_allowance

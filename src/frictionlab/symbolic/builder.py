@@ -30,6 +30,7 @@ import sympy as sp
 from ..errors import ConfigError, ParameterError, short
 from ..config import Section
 from ..plugins import defined_wrong, is_user_class
+from .record import DefinitionValues
 
 
 def _ident(name: str) -> str:
@@ -524,7 +525,7 @@ class Builder:
 
 
 @dataclass(frozen=True)
-class Definition:
+class Definition(DefinitionValues):
     """The result of ``define``: everything needed to generate code and to read values by name.
 
     Attributes
@@ -570,49 +571,14 @@ class Definition:
         return [s for p in self.params for s in p.symbols]
 
     @property
-    def param_values(self) -> np.ndarray:
-        return np.array([v for p in self.params for v in p.value], dtype=np.float64)
-
-    @property
-    def state_names(self) -> tuple:
-        return tuple(s.name for s in self.states)
-
-    @property
     def state_symbols(self) -> list:
         return [s.symbol for s in self.states]
 
     @property
-    def x0(self) -> np.ndarray:
-        return np.array([s.init for s in self.states], dtype=np.float64)
-
-    @property
-    def scale(self) -> np.ndarray:
-        return np.array([s.scale for s in self.states], dtype=np.float64)
-
-    @property
-    def bounds(self) -> np.ndarray:
-        return np.array([s.bound for s in self.states], dtype=np.float64)
-
-    @property
-    def stiff(self) -> tuple:
-        return tuple(i for i, s in enumerate(self.states) if s.stiff)
-
-    def values_by_name(self) -> dict:
-        """Parameter name → value (float, or ndarray for vectors)."""
-        return {p.name: (p.value[0] if not p.is_vector else np.array(p.value)) for p in self.params}
-
-    def param_slice(self, name: str) -> slice:
-        """Position of parameter ``name`` in :attr:`param_values`."""
-        i = 0
-        for p in self.params:
-            if p.name == name:
-                return slice(i, i + p.size)
-            i += p.size
-        raise KeyError(name)
-
-    def option(self, name: str, default=None):
-        o = self.options.get(name)
-        return o.value if o is not None else default
+    def uses_sgn(self) -> bool:
+        """Whether the output or a derivative switches through sgn (a sliding mode the
+        error-controlled stepper cannot follow)."""
+        return any(sp.sympify(e).has(sp.sign) for e in (self.output, *self.derivs))
 
     def uses(self, input_name: str) -> bool:
         """True when the output or a derivative reads input ``input_name`` (e.g. "F_true")."""

@@ -17,19 +17,15 @@ held inputs, ``dy`` the derivatives (or a Jacobian, row-major), ``out`` scalar o
 from __future__ import annotations
 
 import hashlib
-import importlib
 import os
-import sys
 import tempfile
-import threading
 from pathlib import Path
 
 import sympy as sp
 from sympy.printing.c import C99CodePrinter
 from sympy.printing.pycode import PythonCodePrinter
 
-#: bump when the generated text changes meaning (invalidates the cache by name)
-GENERATOR_VERSION = "1"
+from .cache import GENERATOR_VERSION, LOCK as _LOCK, MODULES as _MODULES, cache_dir, import_generated
 
 
 class NumbaPrinter(PythonCodePrinter):
@@ -314,18 +310,6 @@ def address(name):
 '''
 
 
-def cache_dir() -> Path:
-    """Directory of generated modules (``$FRICTIONLAB_CACHE`` or ``~/.cache/frictionlab``)/gen."""
-    root = os.environ.get("FRICTIONLAB_CACHE") or os.path.join(os.path.expanduser("~"), ".cache", "frictionlab")
-    d = Path(root) / f"gen-py{sys.version_info[0]}{sys.version_info[1]}"
-    d.mkdir(parents=True, exist_ok=True)
-    return d
-
-
-_LOCK = threading.Lock()
-_MODULES: dict = {}
-
-
 def _deps_hash() -> str:
     """Hash of the source of the helpers compiled into every generated kernel (runtime,
     trajectories): numba's cache does not see changes in called modules, the file name does."""
@@ -359,26 +343,4 @@ def build_module(functions: list, doc: str = "", extra_source: str = ""):
             with os.fdopen(fd, "w") as fh:
                 fh.write(src)
             os.replace(tmp, path)
-        return _import(d, name)
-
-
-def _import(d: Path, name: str):
-    if str(d) not in sys.path:
-        sys.path.append(str(d))
-    importlib.invalidate_caches()
-    mod = importlib.import_module(name)
-    _MODULES[name] = mod
-    return mod
-
-
-def load_module(name: str):
-    """The generated module ``name`` (``flgen_<hash>``) from the on-disk cache, or None when its
-    file is gone (then the caller generates it again)."""
-    with _LOCK:
-        mod = _MODULES.get(name)
-        if mod is not None:
-            return mod
-        d = cache_dir()
-        if not (d / f"{name}.py").is_file():
-            return None
-        return _import(d, name)
+        return import_generated(d, name)

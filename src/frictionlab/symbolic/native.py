@@ -16,22 +16,15 @@ rejects the code, they are used as well.
 """
 from __future__ import annotations
 
-import atexit
-import ctypes
 import hashlib
 import os
 import shutil
 import subprocess
 import tempfile
-import threading
 from pathlib import Path
 
-from .. import _numba_cache  # noqa: F401 - before numba: the package-wide stamp of its cache
-from numba import carray, cfunc, types
-
-from ..disturbances import disturbance
-from ..trajectories import desired
 from .codegen import GENERATOR_VERSION, CPrinter, cache_dir
+from .nativelib import LOCK, PENDING, NativeLibrary, enabled, helper_addresses, lib_path, load  # noqa: F401
 
 __all__ = ["build", "enabled", "find_cc", "load", "NativeLibrary"]
 
@@ -45,11 +38,6 @@ def find_cc() -> str | None:
         if name and shutil.which(name):
             return shutil.which(name)
     return None
-
-
-def enabled() -> bool:
-    """Native kernels unless ``FRICTIONLAB_KERNELS=numba``."""
-    return os.environ.get("FRICTIONLAB_KERNELS", "auto").strip().lower() != "numba"
 
 
 class NativePrinter(CPrinter):
@@ -118,102 +106,6 @@ def source(functions: list, p_traj: int | None, doc: str = "") -> str:
     return "\n\n".join(parts) + "\n"
 
 
-# ---- the helpers the library calls through its pointers (compiled once per machine by numba)
-_P = types.CPointer(types.float64)
-
-
-def _desired_c(kind, tp, n, t, r):
-    """r[0:3] = (x_d m, ẋ_d m/s, ẍ_d m/s²) of :func:`~frictionlab.trajectories.desired` at t (s)."""
-    out = carray(r, (3,))
-    out[0], out[1], out[2] = desired(kind, carray(tp, (n,)), t)
-
-
-def _disturbance_c(kind, dp, n, t):
-    """d(t) in N of :func:`~frictionlab.disturbances.disturbance`."""
-    return disturbance(kind, carray(dp, (n,)), t)
-
-
-_HELPERS: dict = {}
-_LOCK = threading.Lock()
-_LIBS: dict = {}
-
-
-def _helper_addresses() -> tuple:
-    if not _HELPERS:
-        _HELPERS["desired"] = cfunc(types.void(types.int64, _P, types.int64, types.float64, _P),
-                                    cache=True)(_desired_c).address
-        _HELPERS["disturbance"] = cfunc(types.float64(types.int64, _P, types.int64, types.float64),
-                                        cache=True)(_disturbance_c).address
-    return _HELPERS["desired"], _HELPERS["disturbance"]
-
-
-class NativeLibrary:
-    """A loaded ``flnat_*.so``: :meth:`address` of a kernel by name."""
-
-    def __init__(self, name: str, path: Path):
-        self.name = name
-        self._lib = ctypes.CDLL(str(path))
-        d, s = _helper_addresses()
-        ctypes.c_void_p.in_dll(self._lib, "fl_desired_fp").value = d
-        ctypes.c_void_p.in_dll(self._lib, "fl_disturbance_fp").value = s
-
-    def address(self, kernel: str) -> int:
-        return ctypes.cast(getattr(self._lib, kernel), ctypes.c_void_p).value
-
-
-def _path(name: str) -> Path:
-    return cache_dir() / f"{name}.so"
-
-
-def load(name: str | None) -> NativeLibrary | None:
-    """The library ``name`` (waiting for its compiler if it is being built), or None (no name,
-    gone, rejected by the compiler, or cannot be loaded)."""
-    if not name:
-        return None
-    with _LOCK:
-        if name in _PENDING:
-            _finish(name)
-        lib = _LIBS.get(name)
-        if lib is None:
-            path = _path(name)
-            if not path.is_file():
-                return None
-            try:
-                lib = _LIBS[name] = NativeLibrary(name, path)
-            except OSError:
-                return None
-        return lib
-
-
-#: libraries being compiled: name → (compiler process, its temporary folder, the output there)
-_PENDING: dict = {}
-
-
-def _finish(name: str) -> None:
-    """Wait for the compiler of ``name``; move its library into the cache if it succeeded."""
-    proc, tmp, so = _PENDING.pop(name)
-    try:
-        ok = proc.wait(timeout=600) == 0
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        proc.wait()
-        ok = False
-    try:
-        if ok and so.is_file():
-            os.replace(so, _path(name))
-    except OSError:
-        pass
-    shutil.rmtree(tmp, ignore_errors=True)
-
-
-@atexit.register
-def _finish_all() -> None:
-    """At exit, the libraries still being compiled are waited for and kept (the next run loads them)."""
-    with _LOCK:
-        for name in list(_PENDING):
-            _finish(name)
-
-
 def build(functions: list, p_traj: int | None, doc: str = "") -> str | None:
     """Start compiling ``functions`` (unless compiled before) into ``flnat_<hash of flags and
     text>.so`` and return its name at once — :func:`load` waits for the compiler, which meanwhile
@@ -227,8 +119,8 @@ def build(functions: list, p_traj: int | None, doc: str = "") -> str | None:
     except Exception:  # noqa: BLE001 - an expression the C printer cannot print: numba's kernels then
         return None
     name = "flnat_" + hashlib.sha256((" ".join(CFLAGS) + "\n" + src).encode()).hexdigest()[:20]
-    with _LOCK:
-        if name in _PENDING or _path(name).is_file():
+    with LOCK:
+        if name in PENDING or lib_path(name).is_file():
             return name
         cc = find_cc()
         if cc is None:
@@ -243,6 +135,6 @@ def build(functions: list, p_traj: int | None, doc: str = "") -> str | None:
         except OSError:
             shutil.rmtree(tmp, ignore_errors=True)
             return None
-        _PENDING[name] = (proc, tmp, so)
-    _helper_addresses()          # numba's first initialisation while the compiler runs
+        PENDING[name] = (proc, tmp, so)
+    helper_addresses()          # numba's first initialisation while the compiler runs
     return name

@@ -21,80 +21,32 @@ generates code: values travel in the parameter vector :meth:`System.params`.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import hashlib
 
 import numpy as np
+import sympy as sp
 
 from ..errors import FrictionlabError, reason
 from ..plugins import defined_wrong, is_user_class
 from ..sim.budget import check_build
 from ..symbolic.builder import Definition
 from ..symbolic import native
-from ..symbolic.codegen import build_module
+from ..symbolic.codegen import GENERATOR_VERSION, build_module
 from .closed_loop import event_kernels, filippov_term, rhs_kernels
 from .controller import controller_kernels
 from .expressions import shared_constants
 from .friction import friction_kernels
-from .loop import Layout, Loop
-from .slots import NW
+from .compiled import System
+from .loop import Loop
 from . import stored
 
 
-@dataclass
-class System:
-    """A generated closed loop: kernel addresses, layout, and the definitions it came from."""
-
-    friction: Definition
-    controller: Definition | None
-    layout: Layout
-    module: object
-    stick: bool
-    oracle: bool
-    kernel_names: frozenset = frozenset()       # the kernels the module holds
-    S_cl: np.ndarray = None                     # Jacobian block of cl_rhs (state indices)
-    S_pl: np.ndarray = None                     # Jacobian block of pl_rhs
-    phase_cl: bool = False                      # cl_rhs in phase form (reversal events)
-    phase_pl: bool = False
-    sliding: bool = False                       # cl_rhs integrates a sliding-mode sgn in the Filippov sense
-    n_pre: int = 0                              # per-sample slots w[NW:NW + n_pre] that ctrl_pre fills
-    build: tuple = ()                           # (filippov, phase, share) it was built with
-    functions: dict | None = field(default=None, repr=False)   # kernel name → codegen.Function, when built here
-    native: str | None = None                   # name of the kernels' shared library (symbolic.native), if built
-
-    @property
-    def names(self) -> dict:
-        """Kernel name → its :class:`~frictionlab.symbolic.codegen.Function` (the C exporter reads
-        ``.c_body()``); a System loaded from the disk cache regenerates them on first use."""
-        if self.functions is None:
-            self.functions = build_system(self.friction, self.controller, *self.build).functions
-        return self.functions
-
-    @property
-    def nw(self) -> int:
-        """Length of the w array: the NW slots and the controller's per-sample values."""
-        return NW + self.n_pre
-
-    def address(self, kernel: str) -> int:
-        """Address of a generated kernel: in the native library when there is one (and
-        ``FRICTIONLAB_KERNELS`` is not ``numba``), else the numba cfunc (compiled on first use;
-        cached on disk)."""
-        if kernel not in self.kernel_names:
-            return 0
-        lib = native.load(self.native) if native.enabled() else None
-        return lib.address(kernel) if lib is not None else self.module.address(kernel)
-
-    def params(self, friction: Definition, controller: Definition | None, m: float, traj_kind: int,
-               traj_params, dist_kind: int = 0, dist_params=(0.0,)) -> np.ndarray:
-        """The flat parameter vector p: mass ``m`` (kg), the values of ``friction`` and
-        ``controller`` (definitions of this system's structure), a trajectory and a disturbance
-        (``[kind, n, data…]`` blocks, see :mod:`frictionlab.trajectories`, :mod:`frictionlab.disturbances`)."""
-        parts = [[m], friction.param_values]
-        if controller is not None:
-            parts.append(controller.param_values)
-        tp = np.asarray(traj_params, dtype=np.float64)
-        dp = np.asarray(dist_params, dtype=np.float64)
-        return np.concatenate([np.concatenate(parts), [float(traj_kind), float(tp.size)], tp,
-                               [float(dist_kind), float(dp.size)], dp]).astype(np.float64)
+def kernel_functions(sysm: System) -> dict:
+    """Kernel name → its :class:`~frictionlab.symbolic.codegen.Function` (the C exporter reads
+    ``.c_body()``); a System loaded from the disk cache regenerates them on first use."""
+    if sysm.functions is None:
+        sysm.functions = build_system(sysm.friction, sysm.controller, *sysm.build).functions
+    return sysm.functions
 
 
 def build_system(friction: Definition, controller: Definition | None = None, filippov: bool = True,
@@ -136,6 +88,32 @@ def build_system(friction: Definition, controller: Definition | None = None, fil
                   slide is not None, n_pre, (filippov, phase, share), {f.name: f for f in funcs}, lib)
 
 
+def _definition_text(d) -> str:
+    """Everything of a definition its generated code depends on (never a parameter value)."""
+    if d is None:
+        return "none"
+    cls = d.cls
+    parts = [d.kind, d.type, f"{getattr(cls, '__module__', '')}:{getattr(cls, '__qualname__', '')}",
+             repr(sorted((k, repr(o.value)) for k, o in d.options.items())),
+             repr([(p.name, [s.name for s in p.symbols]) for p in d.params]),
+             repr([(s.name, s.symbol.name, s.stiff) for s in d.states]),
+             sp.srepr(sp.sympify(d.output)), repr([sp.srepr(sp.sympify(e)) for e in d.derivs]),
+             sp.srepr(d.stiction) if d.stiction is not None else "-",
+             repr(sorted((k, sp.srepr(v) if isinstance(v, sp.Basic) else repr(type(v))) for k, v in d.extras.items())),
+             repr([sp.srepr(s) for s in d.inputs.symbols().values()])]
+    return "\n".join(parts)
+
+
+def store_key(friction, controller, build: tuple) -> str:
+    """The content key of the loop ``friction`` + ``controller`` built with ``build``."""
+    h = hashlib.sha256()
+    for part in (GENERATOR_VERSION, stored.code_hash(), repr(build), _definition_text(friction),
+                 _definition_text(controller)):
+        h.update(part.encode())
+        h.update(b"\0")
+    return h.hexdigest()[:32]
+
+
 _SYSTEMS: dict = {}
 
 
@@ -173,12 +151,13 @@ def get_system(friction, controller=None, filippov: bool = True, phase: bool = T
         # of the store (the text of every expression: 185 s CPU for 1,200 densely coupled states)
         check_build(friction, controller)
         try:
-            k = stored.key(friction, controller, (filippov, phase, share))
+            k = store_key(friction, controller, (filippov, phase, share))
             rec = stored.load(k)
             if rec is not None:
                 sysm = System(friction, controller, **rec)
             else:
                 sysm = build_system(friction, controller, filippov, phase, share)
+                sysm.store_key = k
                 stored.save(k, sysm)
         except FrictionlabError:
             raise

@@ -8,7 +8,7 @@ import numpy as np
 from ..errors import ConfigError
 
 from ..sim.ffi import apply_jump, outputs_once, rhs_once
-from .assemble import System
+from .compiled import System
 from .slots import W_DIR, W_SIGMA, W_SLIDE
 
 #: divergence bounds of the plant's x (m) and ẋ (m/s); the friction and controller states have their own

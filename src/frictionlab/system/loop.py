@@ -18,39 +18,17 @@ starts a slip phase in the direction of the net force.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import sympy as sp
 
 from ..errors import ConfigError
 from ..symbolic.builder import Definition
 from .expressions import has_kink, phase_form, stiction_levels, w_symbol
+from .layout import Layout
 from .slots import W_D, W_DIR, W_NAMES
 
 #: up to this many states the Jacobian block covers every state (exact-Jacobian behaviour);
 #: above it only the plant and the controller's declared stiff states
 FULL_JACOBIAN_MAX_STATES = 16
-
-
-@dataclass(frozen=True)
-class Layout:
-    """Positions of every named quantity in y, p (read-only description)."""
-
-    state_names: tuple          # full y
-    n_friction: int
-    n_controller: int
-    p_friction: slice
-    p_controller: slice
-    p_traj: int                 # index of the trajectory kind in p
-    n_p_fixed: int              # parameters before the trajectory block
-
-    @property
-    def n_plant(self) -> int:
-        return 2 + self.n_friction
-
-    @property
-    def n(self) -> int:
-        return self.n_plant + self.n_controller
 
 
 def make_layout(friction: Definition, controller: Definition | None) -> Layout:
