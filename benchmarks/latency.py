@@ -5,7 +5,10 @@ fresh interpreter, Python start-up included.
 
 Cases:
 
-* **warm** — ``run paper/lugre-1 --json``, everything cached (target ≤ 0.7 s);
+* **warm** — ``run paper/lugre-1 --json``, everything cached, the scenario run before: it is read
+  back and run without sympy (:mod:`frictionlab.sim.warm`) (target ≤ 0.7 s);
+* **a new value** — ``run paper/lugre-1 --set controller.c1=<a value not run before> --json``: the
+  loop is cached, the scenario is validated again (its definitions built in sympy);
 * **new structure** — ``run paper/lugre-1 --set friction.model=gms --json`` with an empty
   ``$FRICTIONLAB_CACHE`` (the loop is generated and its kernels compiled; the steppers' machine
   code stays in numba's cache) (target ≤ 3 s);
@@ -78,7 +81,8 @@ def _fresh_env(**dirs):
 
 
 def _case(name, argv, repeat, env_of=lambda: None):
-    walls, cpus = zip(*(_timed(argv, env_of()) for _ in range(repeat)))
+    """``argv``: a command, or a function of the repetition's index giving one."""
+    walls, cpus = zip(*(_timed(argv(i) if callable(argv) else argv, env_of()) for i in range(repeat)))
     return name, min(walls), statistics.median(walls), statistics.median(cpus)
 
 
@@ -92,6 +96,9 @@ def main() -> None:
     peers = {**PEERS, "peer: a cached numba function": _numba_peer()}
     rows = [_case(n, argv, args.repeat) for n, argv in peers.items()]
     rows.append(_case("warm: run paper/lugre-1", RUN, args.repeat))
+    stamp = time.time_ns() % 10**6                                  # values no earlier run used
+    rows.append(_case("a new value: --set controller.c1", lambda i: [*RUN, "--set", f"controller.c1={80 + (stamp + i) * 1e-9!r}"],
+                      args.repeat))
     rows.append(_case("first run after install", RUN, max(1, args.repeat // 2),
                       lambda: _fresh_env(FRICTIONLAB_CACHE=1)))
     rows.append(_case("new structure: lugre-1 on GMS", GMS, max(1, args.repeat // 2),
