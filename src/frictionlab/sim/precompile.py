@@ -18,6 +18,8 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
+from ..system.evaluate import kernel_of
+from .motion import sampled_force, simulate_prescribed
 from .simulate import simulate
 
 #: (scenario, horizon in s, overrides): together they compile every stepper a built-in scenario
@@ -33,9 +35,6 @@ def _one(name: str, t_end: float, overrides: dict) -> int:
 
 def _model_curves(model: str = "lugre") -> int:
     """Evaluate ``model`` as ``plot-model`` and the experiments do (points computed)."""
-    from ..system.evaluate import kernel_of
-    from .motion import sampled_force, simulate_prescribed
-
     k = kernel_of(model)
     v = np.linspace(-1e-2, 1e-2, 9)
     k.evaluate(v)
