@@ -10,9 +10,8 @@ See :mod:`frictionlab.sweep.spec` for the TOML format and :mod:`frictionlab.swee
 the output folder. The package is callable: ``fl.sweep(spec, out)`` is :func:`~frictionlab.sweep.api.sweep`
 (``run_sweep`` and the summary, as ``frictionlab sweep`` writes them).
 """
-import importlib
-
 from .._callable import make_callable
+from .._lazy import lazy_names
 
 #: public name → the submodule that defines it, imported on first use: a Dask worker that
 #: unpickles its task (frictionlab.sweep.batch.run_batch) imports this package, and needs none
@@ -34,15 +33,7 @@ __all__ = [
 ]
 
 
-def __getattr__(name):
-    if name in _SUBMODULES:
-        return importlib.import_module(f"{__name__}.{name}")
-    mod = _LAZY.get(name)
-    if mod is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"{__name__}.{mod}"), name)
-    globals()[name] = value
-    return value
+__getattr__ = lazy_names(__name__, _LAZY, _SUBMODULES)
 
 
 def __dir__():

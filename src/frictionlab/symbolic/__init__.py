@@ -5,7 +5,7 @@ and C; :mod:`.functions` holds the mathematical functions a definition may use. 
 imported on first use (PEP 562), so the parts that read generated code without sympy
 (:mod:`.cache`, :mod:`.nativelib`, :mod:`.record`) import this package without sympy.
 """
-import importlib
+from .._lazy import lazy_names
 
 _NAMES = {"Builder": "builder", "Definition": "builder", "OptionSpec": "builder", "ParamSpec": "builder",
           "PlantInfo": "builder", "StateSpec": "builder"}
@@ -13,12 +13,4 @@ _NAMES = {"Builder": "builder", "Definition": "builder", "OptionSpec": "builder"
 __all__ = ["Builder", "Definition", "OptionSpec", "ParamSpec", "PlantInfo", "StateSpec", "functions"]
 
 
-def __getattr__(name):
-    if name == "functions":
-        return importlib.import_module(f"{__name__}.functions")
-    mod = _NAMES.get(name)
-    if mod is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"{__name__}.{mod}"), name)
-    globals()[name] = value
-    return value
+__getattr__ = lazy_names(__name__, _NAMES, ("functions",))
