@@ -99,9 +99,9 @@ def main() -> None:
     stamp = time.time_ns() % 10**6                                  # values no earlier run used
     rows.append(_case("a new value: --set controller.c1", lambda i: [*RUN, "--set", f"controller.c1={80 + (stamp + i) * 1e-9!r}"],
                       args.repeat))
-    rows.append(_case("first run after install", RUN, max(1, args.repeat // 2),
+    rows.append(_case("first run after install", RUN, args.repeat,
                       lambda: _fresh_env(FRICTIONLAB_CACHE=1)))
-    rows.append(_case("new structure: lugre-1 on GMS", GMS, max(1, args.repeat // 2),
+    rows.append(_case("new structure: lugre-1 on GMS", GMS, args.repeat,
                       lambda: _fresh_env(FRICTIONLAB_CACHE=1)))
     if args.cold:
         rows.append(_case("cold: empty caches", RUN, 1, lambda: _fresh_env(FRICTIONLAB_CACHE=1, NUMBA_CACHE_DIR=1)))
