@@ -1,6 +1,7 @@
 """A scenario validated and run before is read back and run without sympy (frictionlab.sim.warm):
 the same numbers bit for bit, never a stale record, and the full path whenever in doubt."""
 import json
+import pickle
 import subprocess
 import sys
 
@@ -95,6 +96,23 @@ def test_a_corrupt_or_orphaned_record_takes_the_full_path(records, monkeypatch):
     assert warm.simulate("baseline/pd", {"simulation.t_end": 0.4}) is not None
     monkeypatch.setattr(stored, "load", lambda k: None)                      # its loop gone from the store
     assert warm.simulate("baseline/pd", {"simulation.t_end": 0.4}) is None
+
+
+def test_a_setup_that_cannot_be_stored_leaves_the_run_and_no_file(records, monkeypatch):
+    """A record that cannot be written (here pickle refuses it) is skipped: the run returns its
+    numbers, no record and no temporary file are left, and the next run takes the full path."""
+    def refuse(*a, **k):
+        raise pickle.PicklingError("cannot pickle this setup")
+
+    ref = full.simulate("baseline/pd", t_end=0.3)
+    for f in records.iterdir():
+        f.unlink()
+    monkeypatch.setattr(warm, "_REMEMBERED", [])
+    monkeypatch.setattr(warm.pickle, "dump", refuse)
+    res = full.simulate("baseline/pd", t_end=0.3)
+    _assert_same(ref, res)
+    assert list(records.iterdir()) == []
+    assert warm.simulate("baseline/pd", {"simulation.t_end": 0.3}) is None
 
 
 def test_a_process_writes_at_most_MAX_REMEMBERED_records(records, monkeypatch):

@@ -18,6 +18,7 @@ stored (:func:`storable`): they take the full path every time.
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import hashlib
 import json
@@ -117,16 +118,22 @@ def remember(sc, setup, sysm: System, channels=None) -> None:
     frozen = dataclasses.replace(setup, friction=freeze(fr, None, fr.uses_sgn),
                                  controller=freeze(ct, error_filter(ct), ct.uses_sgn), controller_obj=channels)
     k = key(sc.name, sc.data, sc.root)
+    tmp = None
     try:
         d = _folder()
         fd, tmp = tempfile.mkstemp(dir=d, suffix=".tmp")
         with os.fdopen(fd, "wb") as fh:
             pickle.dump({"setup": frozen, "system": sysm.store_key}, fh, protocol=pickle.HIGHEST_PROTOCOL)
         os.replace(tmp, d / f"{k}.pkl")
+        tmp = None
         _REMEMBERED.append(k)
         _prune(d)
-    except OSError:
-        pass
+    except (OSError, pickle.PicklingError, TypeError, AttributeError, RecursionError):
+        pass                    # not stored: the run itself succeeded, and the next one takes the full path
+    finally:
+        if tmp is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
 
 
 def _prune(d: Path) -> None:
