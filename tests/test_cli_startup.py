@@ -1,10 +1,10 @@
 """The lazy command table of the CLI matches the modules' own registration."""
 import argparse
 import importlib
-import subprocess
-import sys
 
 from frictionlab import cli
+
+from .fresh_python import run_fresh
 
 
 def test_command_table_matches_the_registered_commands():
@@ -27,9 +27,8 @@ def test_help_imports_no_heavy_module():
             "    try:\n        main(['--help'])\n    except SystemExit:\n        pass\n"
             "heavy = [m for m in ('numba', 'sympy', 'numpy', 'scipy', 'dask', 'distributed', 'matplotlib', 'pandas')"
             " if m in sys.modules]\nprint(','.join(heavy))")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
-    assert out.returncode == 0, out.stderr
-    assert out.stdout.strip() == "", f"`frictionlab --help` imported {out.stdout.strip()}"
+    heavy = run_fresh(code, timeout=120).strip()
+    assert heavy == "", f"`frictionlab --help` imported {heavy}"
 
 
 def test_scenarios_lists_every_builtin_with_its_whole_description(capsys):
@@ -69,6 +68,5 @@ def test_a_run_on_the_engine_imports_no_reference_or_table_library():
             "with contextlib.redirect_stdout(io.StringIO()):\n    rc = main(['run', 'paper/lugre-1', '--json'])\n"
             "heavy = [m for m in ('scipy.integrate', 'scipy.optimize', 'scipy.signal', 'scipy.stats', 'pandas',"
             " 'matplotlib', 'dask', 'distributed', 'optuna') if m in sys.modules]\nprint(rc, ','.join(heavy))")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
-    assert out.returncode == 0, out.stderr
-    assert out.stdout.split() == ["0"], f"`frictionlab run` imported {out.stdout.strip()}"
+    stdout = run_fresh(code, timeout=600)
+    assert stdout.split() == ["0"], f"`frictionlab run` imported {stdout.strip()}"

@@ -2,8 +2,6 @@
 the same numbers bit for bit, never a stale record, and the full path whenever in doubt."""
 import json
 import pickle
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -12,6 +10,8 @@ import frictionlab as fl
 from frictionlab.scenarios.loader import scenario
 from frictionlab.sim import simulate as full, warm
 from frictionlab.system import stored
+
+from ..fresh_python import run_fresh
 
 TIMING = {"wall_time_s", "compile_time_s"}
 
@@ -142,9 +142,7 @@ def test_a_run_of_a_stored_scenario_imports_no_sympy(records):
             "api = fl.simulate('baseline/pd', **{'simulation.t_end': 0.6, 'controller.k1': 37.5})\n"
             "print(json.dumps({'rc': rc, 'cli': json.loads(buf.getvalue()), 'api': api.metrics['rms_e'], "
             "'sympy': 'sympy' in sys.modules}))")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
-    assert out.returncode == 0, out.stderr
-    got = json.loads(out.stdout.strip().splitlines()[-1])
+    got = json.loads(run_fresh(code, timeout=600).strip().splitlines()[-1])
     assert got["rc"] == 0 and got["sympy"] is False
     assert got["api"] == first.metrics["rms_e"]
     for k, v in first.metrics.items():

@@ -8,6 +8,8 @@ import pytest
 
 from frictionlab.sweep.runner import HOUSEKEEPING, METRIC_COLUMNS, _WORKER_ENV, _front, rows_frame
 
+from ..fresh_python import run_fresh
+
 
 def _reference(rows, keys):
     """The frame as it was built before: pd.DataFrame(rows), then the column conversions."""
@@ -75,9 +77,6 @@ def test_the_housekeeping_intervals_reach_the_cluster_processes():
 def test_a_worker_imports_none_of_the_drivers_table_libraries():
     """A worker unpickles frictionlab.sweep.batch.run_batch: the package and that module import
     no pandas, Parquet, store or summary (its start-up is on the cores its runs need)."""
-    import subprocess
-    import sys
-
     code = ("import sys, pickle\nfrom frictionlab.sweep.runner import run_batch\n"
             "print(run_batch.__module__)\n"
             "blob = pickle.dumps(run_batch)\n"
@@ -86,7 +85,6 @@ def test_a_worker_imports_none_of_the_drivers_table_libraries():
             "pickle.loads(blob)\n"
             "print(','.join(m for m in ('pandas', 'pyarrow', 'frictionlab.sweep.store', 'frictionlab.sweep.summary',"
             " 'frictionlab.sweep.runner') if m in sys.modules))")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
-    assert out.returncode == 0, out.stderr
-    module, heavy = (out.stdout.splitlines() + [""])[:2]
-    assert module == "frictionlab.sweep.batch" and heavy == "", out.stdout
+    stdout = run_fresh(code)
+    module, heavy = (stdout.splitlines() + [""])[:2]
+    assert module == "frictionlab.sweep.batch" and heavy == "", stdout
